@@ -8,7 +8,9 @@ Sources (see each file's header for the digitisation and units):
   (digitised means) and sensor 2 (2.5/50/97.5 percentiles of ~100 repeats), p/(ρgH) vs
   t·sqrt(g/H).
 * Jurjević (1999) lid-driven cavity at Re = 1, centre-line velocities (experiment and FE).
-* Buchner (2002) dam-break wall pressure.
+* Buchner (2002) dam-break wall pressure, p/(ρgH) vs t·sqrt(g/H).
+* Bouscasse et al. (2013) series 5 shallow-water sway: elevation 0.05 m from the left wall
+  vs t/T.
 * SPHERIC Test 10 (Souto-Iglesias & Botia-Vera): statistics of the first four lateral-impact
   peaks at sensor 1 over ~100 repeats (mean, std, median, min, max).
 """
@@ -49,6 +51,21 @@ def lobovsky_sensor(index: int, H: float = 0.3, rho: float = 997.0):
         return data[:, 0] * scale_t, data[:, 1] * scale_p, data[:, 2] * scale_p, data[:, 3] * scale_p
     _, data = load(f"damBreak_Lobovsky2014_H300_sensor{index}_pysph")
     return data[:, 0] * scale_t, data[:, 1] * scale_p
+
+
+def buchner_pressure() -> tuple[np.ndarray, np.ndarray]:
+    """Buchner (2002) far-wall pressure at 0.2H: (t·sqrt(g/H), p/(ρgH)), sorted in time."""
+    _, data = load("damBreak_Buchner2002_pressure_pysph")
+    data = data[np.argsort(data[:, 0], kind="stable")]
+    return data[:, 0], data[:, 1]
+
+
+def bouscasse_elevation(period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Bouscasse et al. (2013) series 5: measured elevation above the still level 0.05 m from
+    the left wall, (t [s], eta [m]), for the excitation ``period`` [s]."""
+    _, data = load("slosh_Bouscasse2013_series5_elevation_pysph")
+    data = data[np.argsort(data[:, 0], kind="stable")]
+    return data[:, 0] * period, data[:, 1]
 
 
 def spheric10_peaks() -> dict[str, np.ndarray]:

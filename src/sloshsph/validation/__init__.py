@@ -75,9 +75,12 @@ def _registry() -> dict[str, Callable[[Context], Outcome]]:
     return {
         "dam-break-koshizuka": dam_break.koshizuka,
         "dam-break-lobovsky": dam_break.lobovsky,
+        "dam-break-buchner": dam_break.buchner,
         "cavity": cavity.cavity,
         "linear-sloshing": sloshing.linear_sloshing,
+        "bouscasse-2013": sloshing.bouscasse,
         "spheric-10": sloshing.spheric10,
+        "bredmose-h10": sloshing.bredmose,
         "kishev-baffles": sloshing.kishev_baffles,
         "boundaries": boundaries.boundaries,
         "convergence": convergence.convergence,

@@ -82,12 +82,23 @@ def _spheric(ctx, overrides, dx):
     return r, z, _noise(r.probes["sensor1"][r.probes["time"] > 2.0])
 
 
+def _bredmose(ctx, overrides, dx):
+    """Bredmose H10: the first second is still water (the motion ramps up over 2 s), so the
+    left-wall transducer at 25 mm must read ρg(h − 0.025 m)."""
+    case, r = simulate(ctx, "bredmose-h10", overrides, dx=dx, label="b-bredmose")
+    t, p = r.probes["time"], r.probes["left_25mm"]
+    expected = case.fluid.density * 9.81 * (case.fill[0].depth - 0.025)
+    still = (t > 0.3) & (t < 1.0)
+    return r, 100 * (p[still].mean() / expected - 1), _noise(p[t > 5.0])
+
+
 CASES = [  # name, metric label, runner, (quick dx), (full dx list)
     ("hydrostatic", "bottom pressure error [%]", _hydrostatic, [0.02], [0.02, 0.01]),
     ("dam-break-koshizuka", "front RMS error [%]", _koshizuka, [0.146 / 20], [0.146 / 20, 0.146 / 40]),
     ("cavity", "max |u − u_FE| [% of U]", _cavity, [5e-5], [5e-5, 2.5e-5]),
     ("kishev-2006", "peak left-wall pressure [Pa]", _kishev, [], [0.01, 0.006]),
     ("spheric-10", "first impact z (5 ms avg)", _spheric, [], [0.008, 0.004]),
+    ("bredmose-h10", "still-water wall pressure error [%]", _bredmose, [], [0.02, 0.01]),
 ]
 
 

@@ -1,4 +1,5 @@
-"""Dam breaks: Koshizuka & Oka (1996) front; Lobovsky et al. (2014) wall pressure."""
+"""Dam breaks: Koshizuka & Oka (1996) front; Lobovsky et al. (2014) and Buchner (2002) wall
+pressure."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import math
 
 import numpy as np
 
-from ..reference import koshizuka_front, lobovsky_sensor
+from ..reference import buchner_pressure, koshizuka_front, lobovsky_sensor
 from . import Check, Outcome
 from .common import finish, moving_average, plt, save_figure, simulate
 
@@ -98,3 +99,46 @@ def lobovsky(ctx) -> Outcome:
                    figure="figures/dam-break-lobovsky.png",
                    notes=["Sensors 1, 3, 4 are single digitised mean curves: their ratios are reported, "
                           "not judged."])
+
+
+def buchner(ctx) -> Outcome:
+    """Far-wall pressure at 0.2H against Buchner (2002), in Froude-scaled units."""
+    H = 0.3
+    dx = H / (30 if ctx.quick else 60)
+    case, result = simulate(ctx, "dam-break-buchner", dx=dx, end=1.35)
+    scale_t, rgh = math.sqrt(9.81 / H), case.fluid.density * 9.81 * H
+    T_ref, P_ref = buchner_pressure()
+    T = result.probes["time"] * scale_t
+    P = moving_average(result.probes["p_wall"], 10) / rgh  # 10 ms average, as for Lobovsky
+    arrive_ref = T_ref[np.argmax(P_ref > 0.25)]
+    arrive = T[np.argmax(P > 0.25)]
+    plateau_ref = float(P_ref[(T_ref > 3.0) & (T_ref < 5.0)].mean())
+    plateau = float(P[(T > 3.0) & (T < 5.0)].mean())
+    second_ref = T_ref[(T_ref > 5.0) & (T_ref < 6.5)][np.argmax(P_ref[(T_ref > 5.0) & (T_ref < 6.5)])]
+    late = (T > 5.0) & (T < 6.5)
+    second = T[late][np.argmax(P[late])]
+    tol_a, tol_p = (0.3, 0.3) if ctx.quick else (0.15, 0.15)
+    checks = [
+        Check("arrival (p > 0.25ρgH) − experiment's, t·sqrt(g/H)", arrive - arrive_ref, 0.0, "-",
+              f"within ±{tol_a} (digitisation ±3 %)", abs(arrive - arrive_ref) < tol_a),
+        Check("mean pressure 3 < t·sqrt(g/H) < 5 / experiment's", plateau / plateau_ref, 1.0, "-",
+              f"within {100 * tol_p:.0f} %", abs(plateau / plateau_ref - 1) < tol_p),
+        Check("second peak (reflected wave) time − experiment's", second - second_ref, 0.0, "-", "reported", None),
+        Check("leaked particles", result.summary["leaked_particles"], 0, "", "= 0",
+              result.summary["leaked_particles"] == 0),
+    ]
+    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    ax.plot(T, result.probes["p_wall"] / rgh, color="C0", lw=0.4, alpha=0.5, label="sloshsph (1 kHz)")
+    ax.plot(T, P, color="C0", lw=1.2, label="sloshsph (10 ms avg)")
+    ax.plot(T_ref, P_ref, "ko", ms=3, label="Buchner (2002), experiment")
+    ax.set_xlim(0, 7.5)
+    ax.set_ylim(-0.3, 1.5)
+    finish(ax, "t·sqrt(g/H)", "p / (ρgH) at 0.2H")
+    save_figure(fig, ctx, "dam-break-buchner")
+    return Outcome("dam-break-buchner", "Dam break, column 2H × H, far-wall pressure at 0.2H",
+                   "Buchner (2002) PhD thesis TU Delft (digitised by the PySPH developers, ±3 %)",
+                   f"dx = H/{round(H / dx)} ({result.summary['particles_fluid']} fluid particles)", checks,
+                   figure="figures/dam-break-buchner.png",
+                   notes=["The record is non-dimensional; the case runs at H = 0.3 m (Froude scaling). "
+                          "The digitised curve oscillates around zero before the wave arrives "
+                          "(sensor noise): the arrival is judged where it first exceeds 0.25ρgH."])

@@ -1,4 +1,5 @@
-"""Sloshing: linear theory (Faltinsen 1978), SPHERIC 10, and the thesis' Kishev baffles."""
+"""Sloshing: linear theory (Faltinsen 1978), Bouscasse et al. (2013) shallow-water sway,
+SPHERIC 10, the thesis' Bredmose H10 impact times and its Kishev baffles."""
 
 from __future__ import annotations
 
@@ -7,9 +8,9 @@ import math
 import numpy as np
 
 from ..analytic import fit_harmonics, natural_frequency, sway_elevation_amplitude, sway_pressure_amplitude
-from ..reference import spheric10_comparison
+from ..reference import bouscasse_elevation, spheric10_comparison
 from . import Check, Outcome
-from .common import finish, plt, save_figure, simulate
+from .common import finish, moving_average, plt, save_figure, simulate
 
 
 def _fit_period(t, signal, guess):
@@ -131,7 +132,8 @@ def kishev_baffles(ctx) -> Outcome:
         peaks[name] = float(result.probes["left_20mm"][t > 1.0].max())
         series[name] = (t, result.probes["left_20mm"])
     bare, thesis_bare = peaks["kishev-2006"], THESIS_KISHEV["kishev-2006"]
-    checks = []
+    checks = [Check(f"{name}: peak pressure", peaks[name], THESIS_KISHEV[name], "Pa",
+                    "reported (thesis: field maximum)", None) for name in THESIS_KISHEV]
     for name in list(THESIS_KISHEV)[1:]:
         ours = 100 * (1 - peaks[name] / bare)
         theirs = 100 * (1 - THESIS_KISHEV[name] / thesis_bare)
@@ -152,3 +154,145 @@ def kishev_baffles(ctx) -> Outcome:
                    f"dx = {dx * 1000:g} mm", checks, figure="figures/kishev-baffles.png",
                    notes=["The thesis' numbers are whole-field maxima of one snapshot, ours a wall transducer: "
                           "the reductions, not the pressures, are compared."])
+
+
+def _crossings(t, eta, level, period, start, stop):
+    """First up-crossing of ``level`` in each excitation period between ``start`` and
+    ``stop`` [s], and the highest value in that period: lists (times, peaks)."""
+    times, peaks = [], []
+    k = start
+    while k < stop - 1e-9:
+        m = (t >= k) & (t < min(k + period, stop))
+        if m.sum() > 2:
+            tt, ee = t[m], eta[m]
+            up = np.nonzero((ee[:-1] < level) & (ee[1:] >= level))[0]
+            if up.size:
+                j = up[0]
+                times.append(float(tt[j] + (level - ee[j]) * (tt[j + 1] - tt[j]) / (ee[j + 1] - ee[j])))
+                peaks.append(float(ee.max()))
+        k += period
+    return times, peaks
+
+
+LEVEL = 0.025  # bore arrival: η rises through 25 mm, about half the measured crest
+
+
+def bouscasse(ctx) -> Outcome:
+    """Bores of a shallow layer under large sway: elevation 0.05 m from the left wall against
+    Bouscasse et al. (2013), series 5, over their window t/T = 8.5 … 11."""
+    dx = 0.006 if ctx.quick else 0.005
+    h = 0.03
+    T = 2 * math.pi / (1.231 * natural_frequency(1.0, h))
+    start = 8.55 * T
+    case, result = simulate(ctx, "bouscasse-2013", dx=dx, end=(1.6 if ctx.quick else 11.05) * T)
+    t, eta = result.probes["time"], result.probes["eta_left"] - h
+    t_ref, eta_ref = bouscasse_elevation(T)
+    checks = [Check("leaked particles", result.summary["leaked_particles"], 0, "", "= 0",
+                    result.summary["leaked_particles"] == 0)]
+    if ctx.quick:  # the measured window starts at t/T = 8.5: a quick run checks the bore only
+        times, peaks = _crossings(t, eta, LEVEL, T, 0.5 * T, t[-1])
+        checks.append(Check("first bore at the gauge: peak elevation", max(peaks) if peaks else 0.0, None, "m",
+                            "> 0.02 m (a bore forms)", bool(peaks) and max(peaks) > 0.02))
+    else:
+        stop = t_ref[-1]
+        exp_times, exp_peaks = _crossings(t_ref, eta_ref, LEVEL, T, start, stop)
+        sim_times, sim_peaks = _crossings(t, eta, LEVEL, T, start, stop)
+        n = min(len(exp_times), len(sim_times))
+        shift = np.array(sim_times[:n]) - np.array(exp_times[:n])
+        ratio = np.array(sim_peaks[:n]) / np.array(exp_peaks[:n])
+        window = (t >= t_ref[0]) & (t <= stop)
+        sim_on_ref = np.interp(t_ref, t[window], eta[window])
+        rms = float(np.sqrt(np.mean((sim_on_ref - eta_ref) ** 2)) / np.max(eta_ref))
+        checks += [
+            Check(f"bore arrival (η = 25 mm) − experiment's, mean of {n}", float(shift.mean() / T), 0.0, "T",
+                  "|shift| < 0.05 T", n >= 2 and abs(shift.mean()) < 0.05 * T),
+            Check("bore arrival: largest shift", float(np.max(np.abs(shift)) / T), 0.0, "T", "reported", None),
+            Check(f"bore crest / experiment's, mean of {n}", float(ratio.mean()), 1.0, "-", "within 25 %",
+                  n >= 2 and abs(ratio.mean() - 1) < 0.25),
+            Check("RMS elevation difference / measured crest", 100 * rms, 0.0, "%", "reported", None),
+        ]
+    fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
+    ax.plot(t / T, eta * 1000, lw=1.0, label="sloshsph")
+    ax.plot(t_ref / T, eta_ref * 1000, "ko", ms=3, label="Bouscasse et al. (2013), experiment")
+    if not ctx.quick:
+        ax.set_xlim(8.0, 11.1)
+    finish(ax, "t / T", "η at 0.05 m from the left wall [mm]")
+    save_figure(fig, ctx, "bouscasse-2013")
+    return Outcome("bouscasse-2013", "Shallow-water sway: L = 1 m, h = 0.03 m, A = 0.07 m, ω = 1.231 ω1",
+                   "Bouscasse et al. (2013) Int. J. Nonlin. Sci. Num. 14:123, series 5 (digitised by the PySPH "
+                   "developers, ±3 %)", f"dx = {dx * 1000:g} mm, h/dx = {h / dx:.0f} "
+                   f"({result.summary['particles_fluid']} fluid particles)", checks,
+                   figure="figures/bouscasse-2013.png",
+                   notes=["The bores are judged per excitation period: arrival where η first rises through "
+                          "25 mm (above the single-particle splashes ahead of the bore), crest the highest η in that period."])
+
+
+# Bredmose et al. (2003) H10: impact times in the experiment and in the thesis' SPH (section 5.4)
+BREDMOSE_EXPERIMENT = {"right": 6.52, "left": 7.52}
+BREDMOSE_THESIS = {"right": 7.01, "left": 8.15}
+STROKE_START = 6.21
+
+
+def _bredmose_impacts(result) -> dict[str, float]:
+    """Times of the right-wall run-up and of the left-wall impact after the stroke: the peaks
+    of the 20 ms-averaged wall pressure, skipping the first 0.1 s of the stroke, where the
+    tank's sudden acceleration loads the walls before any wave arrives."""
+    t = result.probes["time"]
+    out = {}
+    after = t > STROKE_START + 0.1
+    p_right = moving_average(result.probes["right_25mm"], 20)
+    out["right"] = float(t[after][np.argmax(p_right[after])])
+    later = t > out["right"] + 0.2
+    p_left = moving_average(result.probes["left_25mm"], 20)
+    out["left"] = float(t[later][np.argmax(p_left[later])]) if later.any() else float("nan")
+    out["p_right"], out["p_left"] = float(p_right[after].max()), float(p_left[later].max())
+    return out
+
+
+def bredmose(ctx) -> Outcome:
+    """Bredmose H10: when the stroke's wave hits the right wall and then the left one, against
+    the experiment and the thesis' SPH; the stroke's unknown rate is varied."""
+    dx = 0.02 if ctx.quick else 0.01
+    rates = [12.0] if ctx.quick else [8.0, 12.0, 16.0]
+    found, series = {}, {}
+    for rate in rates:
+        case, result = simulate(ctx, "bredmose-h10", [f"motion.segments.1.rate={rate}"], dx=dx,
+                                label=f"bredmose-rate{rate:g}")
+        found[rate] = _bredmose_impacts(result)
+        series[rate] = result.probes
+    base = found[12.0]
+    tol = 0.4 if ctx.quick else 0.25
+    checks = []
+    for wall in ("right", "left"):
+        err = base[wall] - BREDMOSE_EXPERIMENT[wall]
+        checks.append(Check(f"{wall}-wall impact time − experiment's ({BREDMOSE_EXPERIMENT[wall]} s), rate 12/s",
+                            err, 0.0, "s", f"|Δt| < {tol} s", abs(err) < tol))
+        checks.append(Check(f"{wall}-wall: thesis' SPH − experiment's", BREDMOSE_THESIS[wall] - BREDMOSE_EXPERIMENT[wall],
+                            0.0, "s", "reported (the thesis, section 5.4)", None))
+        if len(rates) > 1:
+            spread = [found[r][wall] for r in rates]
+            checks.append(Check(f"{wall}-wall impact time spread over stroke rates {rates[0]:g}–{rates[-1]:g}/s",
+                                max(spread) - min(spread), None, "s", "reported (sensitivity to the unknown rate)",
+                                None))
+    rgh = case.fluid.density * 9.81 * case.fill[0].depth
+    checks.append(Check("right-wall run-up peak / ρgh (20 ms avg)", base["p_right"] / rgh, None, "-", "reported", None))
+    checks.append(Check("left-wall impact peak / ρgh (20 ms avg)", base["p_left"] / rgh, None, "-", "reported", None))
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
+    for ax, wall, probe in ((axes[0], "right", "right_25mm"), (axes[1], "left", "left_25mm")):
+        for rate in rates:
+            pr = series[rate]
+            ax.plot(pr["time"], moving_average(pr[probe], 20) / rgh, lw=1.0 if rate == 12.0 else 0.6,
+                    label=f"sloshsph, stroke rate {rate:g}/s")
+        ax.axvline(BREDMOSE_EXPERIMENT[wall], color="k", ls="--", lw=1, label="experiment's impact")
+        ax.axvline(BREDMOSE_THESIS[wall], color="k", ls=":", lw=1, label="the thesis' SPH")
+        ax.set_xlim(5.0, 8.0)
+        finish(ax, "time [s]" if wall == "left" else "", f"{wall} wall, 25 mm: p/ρgh")
+    save_figure(fig, ctx, "bredmose-h10")
+    return Outcome("bredmose-h10", "Bredmose et al. (2003) H10: impact times after the stroke",
+                   "Bredmose et al. (2003) J. Fluid Mech. 490:217 (experiment: 6.52 s right, 7.52 s left); "
+                   "the thesis, section 5.4 (its SPH: 7.01 s, 8.15 s)", f"dx = {dx * 1000:g} mm", checks,
+                   figure="figures/bredmose-h10.png",
+                   notes=["The stroke's rate is not published: 12/s makes the stroke take ~0.3 s as in the "
+                          "thesis' Fig. 29; 8/s and 16/s show how much the impact times depend on it.",
+                          "Impacts are the peaks of the 20 ms-averaged wall pressure, skipping the first 0.1 s "
+                          "of the stroke (the tank's sudden acceleration, not a wave)."])
