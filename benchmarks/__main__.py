@@ -1,100 +1,145 @@
-"""Particle-steps per second of the Lobovsky dam break at several resolutions.
+"""sloshsph speed, side by side with DualSPHysics and PySPH on this machine.
 
-    python -m benchmarks [--quick] [--steps N]
+    python -m benchmarks [--quick] [--no-pysph] [--threads N]      (also: make bench)
 
-For each particle spacing the case is built, every kernel is compiled or loaded from the
-Numba cache (timed separately), then N steps are timed.  particle-steps/s = (fluid + wall
-particles) × steps / wall seconds.  Peak memory is the process' peak RSS after the largest
-case, divided by its particle count (an upper bound: it includes the interpreter and Numba).
+Prints one table — case, particles, steps, wall seconds, particle-steps/s, peak memory,
+ratio — and the derived figures:
+
+* ``benchmark-dam-break`` run to its end (0.2 s) as ``sloshsph run`` runs it: steps and
+  particle-steps/s against DualSPHysics 5.4 on this machine (40.5 s, 6 320 steps, 3.27·10⁶
+  particle-steps/s: the figure measured for the issue that set the target);
+* PySPH's ``dam_break_2d`` example (installed into ``.bench/pysph`` on first use, see
+  ``benchmarks/pysph_side.py``) and the same dam break in sloshsph, same spacing, same
+  simulated time: the ratio of particle-steps/s;
+* scaling: cost per particle-step from ~10⁴ to ~4·10⁶ particles, and peak RSS per particle
+  at ~10⁶ (each size in its own process, so each peak is its own);
+* parallel efficiency: the 20 000-particle case on 1 and on N threads;
+* what moving tanks, probes and repulsive walls cost at equal particle count.
+
+particle-steps/s = (fluid + wall particles) × steps / wall seconds, compile/load excluded
+(reported separately).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import platform
-import resource
-import time
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
 
 import numba
 import numpy as np
 
-from sloshsph.config import resolve_case
-from sloshsph.engine import Engine
-from sloshsph.integrators import INTEGRATORS
-from sloshsph.probes import ProbeSet
-from sloshsph.simulation import _warm_up
+DUALSPHYSICS = {"wall": 40.5, "steps": 6320, "rate": 3.27e6}
+ROOT = Path(__file__).resolve().parent.parent
 
 
-def measure(dx: float, steps: int, extra: list[str]) -> dict:
-    case = resolve_case("dam-break-lobovsky", extra, dx=dx)
-    build = time.perf_counter()
-    engine = Engine(case)
-    integrator = INTEGRATORS[case.time.integrator](engine)
-    probes = ProbeSet(engine)
-    build = time.perf_counter() - build
-    compile_s = _warm_up(engine, probes)
-    t = 0.0
-    for _ in range(3):  # settle the first (half) step out of the timing
-        t += integrator.step(t)
-    start = time.perf_counter()
-    for _ in range(steps):
-        t += integrator.step(t)
-    wall = time.perf_counter() - start
-    n = engine.state.n
-    return {"dx": dx, "particles": n, "fluid": engine.state.n_fluid, "steps": steps, "wall": wall,
-            "rate": n * steps / wall, "ns_per_particle_step": wall / (n * steps) * 1e9,
-            "compile": compile_s, "build": build}
+def measure(case: str, *, dx=None, steps=None, full=False, end=None, overrides=(), threads=None) -> dict:
+    cmd = [sys.executable, "-m", "benchmarks.measure", case]
+    if dx is not None:
+        cmd += ["--dx", repr(dx)]
+    if full:
+        cmd += ["--full"]
+    if end is not None:
+        cmd += ["--end", repr(end)]
+    if steps is not None:
+        cmd += ["--steps", str(steps)]
+    for o in overrides:
+        cmd += ["--set", o]
+    env = dict(os.environ)
+    if threads:
+        env["NUMBA_NUM_THREADS"] = str(threads)
+    out = subprocess.run(cmd, env=env, cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
 
 
-def moving_tank_overhead(dx: float = 0.0019, end: float = 0.05) -> dict:
-    """Cost of tank motion and 1 kHz probes/forces: the Kishev case (sway, two pressure
-    transducers, a surface gauge, forces) against the same tank at rest without probes."""
-    from sloshsph.simulation import run
-
-    rates = {}
-    variants = {
-        "moving + probes": ["output.snapshots=false", "output.plots=false"],
-        "at rest, no probes": ["output.snapshots=false", "output.plots=false", "motion.type='none'",
-                               "output.forces=false", "probe=[]"],
-    }
-    for label, overrides in variants.items():
-        case = resolve_case("kishev-2006", overrides, dx=dx, end_time=end)
-        run(case, None, progress=False)  # warm the cache for this variant
-        result = run(case, None, progress=False)
-        rates[label] = result.summary
-    moving, still = rates["moving + probes"], rates["at rest, no probes"]
-    return {"particles": moving["particles_fluid"] + moving["particles_boundary"],
-            "steps": moving["steps"], "moving": moving["particle_steps_per_second"],
-            "still": still["particle_steps_per_second"],
-            "overhead_percent": 100.0 * (still["particle_steps_per_second"] / moving["particle_steps_per_second"] - 1.0)}
+def row(label: str, r: dict, ratio: str = "") -> str:
+    mem = r.get("peak_rss")
+    mem_s = f"{mem / 2**20:8.0f} MiB {mem / r['particles']:6.0f} B/p" if mem else " " * 21
+    return (f"{label:<44} {r['particles']:>9d} {r['steps']:>6d} {r['wall']:>8.2f} {r['rate']:>11.3e} "
+            f"{mem_s} {ratio}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--quick", action="store_true", help="only up to ~10^5 particles")
-    parser.add_argument("--steps", type=int, default=0, help="steps per case (default: by size)")
-    parser.add_argument("--set", action="append", default=[], help="case override")
+    parser.add_argument("--quick", action="store_true", help="skip the 10⁶ and 4·10⁶ sizes and PySPH")
+    parser.add_argument("--no-pysph", action="store_true", help="skip the PySPH comparison")
+    parser.add_argument("--threads", type=int, default=numba.config.NUMBA_NUM_THREADS)
     args = parser.parse_args()
-    spacings = [0.0042, 0.003, 0.0015, 0.00095] if args.quick else [0.0042, 0.003, 0.0015, 0.00095, 0.00042]
-    print(f"# sloshsph benchmark: dam-break-lobovsky, {numba.get_num_threads()} Numba threads, "
-          f"{platform.processor() or platform.machine()}, numba {numba.__version__}, numpy {np.__version__}")
-    print(f"{'particles':>10} {'steps':>6} {'wall s':>8} {'particle-steps/s':>17} {'ns/(particle·step)':>19} {'compile s':>10}")
-    rows = []
-    for dx in spacings:
-        steps = args.steps or max(10, int(3.0e7 / (0.18 / dx ** 2)))
-        row = measure(dx, steps, args.set)
-        rows.append(row)
-        print(f"{row['particles']:>10d} {row['steps']:>6d} {row['wall']:>8.2f} {row['rate']:>17.3e} "
-              f"{row['ns_per_particle_step']:>19.1f} {row['compile']:>10.2f}", flush=True)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    largest = rows[-1]["particles"]
-    cost = [r["ns_per_particle_step"] for r in rows]
-    print(f"cost per particle-step, largest/smallest case: {cost[-1] / cost[0]:.2f}")
-    print(f"peak RSS {peak / 2**20:.0f} MiB = {peak / largest:.0f} bytes per particle at {largest} particles")
-    m = moving_tank_overhead()
-    print(f"moving tank (kishev-2006, {m['particles']} particles, {m['steps']} steps): "
-          f"{m['moving']:.3e} particle-steps/s with sway + 1 kHz probes and forces, "
-          f"{m['still']:.3e} at rest without probes: overhead {m['overhead_percent']:.1f} %")
+    t = args.threads
+    print(f"# sloshsph benchmark: {t} threads, {platform.processor() or platform.machine()}, "
+          f"{os.cpu_count()} cores, Python {platform.python_version()}, numba {numba.__version__}, "
+          f"numpy {np.__version__}")
+    print(f"{'case':<44} {'particles':>9} {'steps':>6} {'wall s':>8} {'p-steps/s':>11} {'peak memory':>21} ratio")
+    lines = []
+
+    def show(label, r, ratio=""):
+        text = row(label, r, ratio)
+        lines.append(text)
+        print(text, flush=True)
+
+    # 1. the yardstick, run as `sloshsph run benchmark-dam-break` runs it
+    main_run = measure("benchmark-dam-break", full=True, threads=t)
+    show("benchmark-dam-break (0.2 s, as specified)", main_run,
+         f"{main_run['rate'] / DUALSPHYSICS['rate']:.2f}× DualSPHysics")
+    print(f"  steps to 0.2 s: {main_run['steps']} (DualSPHysics: {DUALSPHYSICS['steps']}, "
+          f"{100 * (main_run['steps'] / DUALSPHYSICS['steps'] - 1):+.1f} %); compile/load "
+          f"{main_run['compile']:.2f} s", flush=True)
+
+    # 2. PySPH side by side
+    if not (args.quick or args.no_pysph):
+        from .pysph_side import ensure_env, run_pysph
+
+        python = ensure_env(ROOT / ".bench" / "pysph", lambda m: print("  " + m, flush=True))
+        with tempfile.TemporaryDirectory() as tmp:
+            py = run_pysph(python, Path(tmp), 0.01, 0.05, t)
+        show("PySPH 1.0 dam_break_2d (dx 0.01, 0.05 s)", py)
+        ours = measure("benchmark-dam-break", full=True, end=0.05, threads=t,
+                       overrides=["tank.height=4.0", "particles.boundary_layers=4"])
+        show("sloshsph, same tank and walls (0.05 s)", ours, f"{ours['rate'] / py['rate']:.2f}× PySPH")
+
+    # 3. scaling with N (fixed work per size: ~3·10⁷ particle-steps)
+    sizes = [0.014, 0.01, 0.005, 0.0025] + ([] if args.quick else [0.00125, 0.0007])
+    scaling = []
+    for dx in sizes:
+        n_est = 2.0 / dx ** 2 * 1.05
+        r = measure("benchmark-dam-break", dx=dx, steps=max(8, int(3e7 / n_est)), threads=t)
+        scaling.append(r)
+        show(f"scaling, dx = {dx * 1000:g} mm", r)
+    cost = [1e9 / r["rate"] for r in scaling]
+    print(f"  cost per particle-step: {min(cost):.0f}–{max(cost):.0f} ns (spread "
+          f"{100 * (max(cost) / min(cost) - 1):.0f} %) from {scaling[0]['particles']} to "
+          f"{scaling[-1]['particles']} particles", flush=True)
+    million = min(scaling, key=lambda r: abs(np.log(r["particles"] / 1e6)))
+    print(f"  peak RSS at {million['particles']} particles: {million['peak_rss'] / million['particles']:.0f} "
+          "bytes per particle", flush=True)
+
+    # 4. parallel efficiency at 20 000 particles
+    if t > 1:
+        one = measure("benchmark-dam-break", steps=400, threads=1)
+        many = measure("benchmark-dam-break", steps=400, threads=t)
+        show("20 000 fluid particles, 1 thread", one)
+        show(f"20 000 fluid particles, {t} threads", many, f"{many['rate'] / one['rate']:.2f}× 1 thread")
+
+    # 5. what walls, probes and motion cost at equal particle count
+    base = measure("benchmark-dam-break", steps=400, threads=t, overrides=["probe=[]"])
+    show("dam break, dynamic walls, no probes", base)
+    variants = {
+        "dam break, Coulomb walls + extrapolated p_w": ["probe=[]", "sph.boundary='coulomb'",
+                                                        "particles.boundary_layers='auto'"],
+        "dam break, Lennard-Jones walls": ["probe=[]", "sph.boundary='lennard_jones'",
+                                          "particles.boundary_layers='auto'"],
+        "dam break, dynamic walls + probes": [],
+    }
+    for label, overrides in variants.items():
+        r = measure("benchmark-dam-break", steps=400, threads=t, overrides=overrides)
+        show(label, r, f"{100 * (base['rate'] / r['rate'] - 1):+.1f} % cost")
+    kishev = measure("kishev-2006", dx=0.0019, steps=400, threads=t)
+    show("kishev-2006 sway + probes + forces", kishev, f"{100 * (base['rate'] / kishev['rate'] - 1):+.1f} % cost")
 
 
 if __name__ == "__main__":

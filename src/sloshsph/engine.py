@@ -140,6 +140,8 @@ class Engine:
         self.v_visc = np.zeros((n, 2))  # velocity seen by the laminar term (no-slip image)
         self.no_slip = case.sph.no_slip
         self._rho_work = np.zeros(n)
+        self._pair_work = np.zeros((n, 2))  # the pair loop's per-particle p/ρ² and m/ρ
+        self._uniform_h = bool(np.all(self.state.h == self.state.h[0]))
         self.grid = self._make_grid()
         self.steps_since_sort = 0
         self.place_walls(0.0, move_fluid=True)
@@ -258,7 +260,8 @@ class Engine:
                       sph.artificial_viscosity.alpha, sph.artificial_viscosity.beta, self.nu,
                       sph.xsph, self.diffusion, self.delta, self.c0, self.rho0, self.b, self.gamma,
                       self.gx, self.gy, self.boundary.mode, self.wall_strength, self.wall_r0,
-                      self.lj_p1, self.lj_p2, self.acc, self.drho, self.dx_xsph, self.mu_max)
+                      self.lj_p1, self.lj_p2, self.acc, self.drho, self.dx_xsph, self.mu_max,
+                      work=self._pair_work, uniform_h=False if sph.variable_h else self._uniform_h)
 
     def time_step(self) -> float:
         """Adaptive step (Monaghan 1992): CFL·min(sqrt(h/|a|), h/(c + max μ)), viscous limit."""

@@ -71,6 +71,23 @@ def kernel_w_dw_inv(kid, r, inv_h):
 
 
 @njit(cache=True, fastmath=True, inline="always")
+def kernel_w_f_inv(kid, r, inv_h):
+    """``(W, F)`` with ``F = (1/r)·dW/dr`` (so ∇_i W_ij = F·x_ij), given ``1/h``.  For the
+    Wendland C2 kernel F needs no division: dW/dr = −5σ q t³/h and q/r = 1/h give
+    F = −5σ t³/h² (t = 1 − q/2)."""
+    if kid == WENDLAND_C2:
+        q = r * inv_h
+        if q >= 2.0:
+            return 0.0, 0.0
+        sigma = _WENDLAND_NORM * inv_h * inv_h
+        t = 1.0 - 0.5 * q
+        t3 = t * t * t
+        return sigma * t3 * t * (2.0 * q + 1.0), -5.0 * sigma * inv_h * inv_h * t3
+    w, dw = kernel_w_dw_inv(kid, r, inv_h)
+    return w, dw / r
+
+
+@njit(cache=True, fastmath=True, inline="always")
 def kernel_w_dw(kid, r, h):
     """Return ``(W(r, h), dW/dr(r, h))`` of kernel ``kid`` (zero outside the support)."""
     return kernel_w_dw_inv(kid, r, 1.0 / h)

@@ -1,6 +1,7 @@
 """Tait equation of state (Batchelor 1967; Monaghan 1994)."""
 
 import numpy as np
+import pytest
 
 from sloshsph.physics.eos import hydrostatic_density, tait_b, tait_density, tait_pressure, update_pressure
 
@@ -45,3 +46,17 @@ def test_fourtakas_hydrostatic_difference_series_matches_exact():
     for x in np.linspace(-1e-2, 1e-2, 41):
         exact = 1000.0 * ((1.0 + x) ** (1 / 7) - 1.0)
         assert abs(hydrostatic_density_difference(x, 1000.0, 1 / 7) - exact) <= 1e-9 * 1000.0 + 1e-6 * abs(exact)
+
+
+@pytest.mark.parametrize("gamma", [7.0, 1.0, 3.5])
+def test_update_pressure_equals_tait_for_every_gamma(gamma):
+    """The multiplication form used for γ = 7 and the general `pow` form agree with the
+    Tait formula to round-off (1e-12 relative)."""
+    rho0, c0 = 998.0, 30.0
+    b = tait_b(rho0, c0, gamma)
+    rho = rho0 * np.linspace(0.97, 1.05, 17)
+    p, c = np.zeros_like(rho), np.zeros_like(rho)
+    update_pressure(rho, p, c, rho0, b, gamma, c0)
+    expected_p = b * ((rho / rho0) ** gamma - 1.0)
+    assert np.allclose(p, expected_p, rtol=1e-12, atol=1e-9 * b)
+    assert np.allclose(c, c0 * (rho / rho0) ** (0.5 * (gamma - 1.0)), rtol=1e-12)

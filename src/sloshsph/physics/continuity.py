@@ -10,7 +10,7 @@ def continuity_term(m_j, dvx, dvy, gradx, grady):
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def density_diffusion_term(rho_i, rho_j, m_j, r2, dwdr, eta2, hij, c0, delta,
+def density_diffusion_term(rho_i, rho_j, m_j, r, r2, dwdr, eta2, hij, c0, delta,
                            hydrostatic_diff):
     """δ-SPH diffusion of one fluid pair (Molteni & Colagrossi 2009).
 
@@ -18,7 +18,6 @@ def density_diffusion_term(rho_i, rho_j, m_j, r2, dwdr, eta2, hij, c0, delta,
     ``hydrostatic_diff`` is ρ^H_ji for the Fourtakas et al. (2019) variant, 0 for Molteni's.
     Since ``F_ij·r² = −r·dW/dr`` the term is evaluated as ``−r·dW/dr``.
     """
-    r = r2 ** 0.5
     return (2.0 * delta * hij * c0 * (m_j / rho_j) * ((rho_j - rho_i) - hydrostatic_diff)
             * (-r * dwdr) / (r2 + eta2))
 

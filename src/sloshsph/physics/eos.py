@@ -30,6 +30,14 @@ def tait_density(p, rho0, b, gamma):
 def update_pressure(rho, p, c, rho0, b, gamma, c0):
     """Fill ``p`` and ``c`` (sound speed) from ``rho`` for every particle."""
     exponent = 0.5 * (gamma - 1.0)
+    if gamma == 7.0:  # water's γ by multiplications: two `pow` per particle were ~5 % of a step
+        inv_rho0 = 1.0 / rho0
+        for i in prange(rho.size):
+            ratio = rho[i] * inv_rho0
+            r3 = ratio * ratio * ratio
+            p[i] = b * (r3 * r3 * ratio - 1.0)
+            c[i] = c0 * r3
+        return
     for i in prange(rho.size):
         ratio = rho[i] / rho0
         p[i] = b * (ratio ** gamma - 1.0)

@@ -9,7 +9,13 @@ def pressure_term(p_i, rho_i, p_j, rho_j):
 
     The acceleration is ``−Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij``.
     """
-    return p_i / (rho_i * rho_i) + p_j / (rho_j * rho_j)
+    return pressure_over_rho2(p_i, rho_i) + pressure_over_rho2(p_j, rho_j)
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def pressure_over_rho2(p, rho):
+    """``p/ρ²``: one particle's half of :func:`pressure_term`."""
+    return p / (rho * rho)
 
 
 @njit(cache=True, fastmath=True, inline="always")

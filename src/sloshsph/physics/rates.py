@@ -21,31 +21,35 @@ from __future__ import annotations
 
 import math
 
-from numba import njit, prange
+import numpy as np
+from numba import get_num_threads, njit, prange
 
 from ..boundaries.coulomb import MODE as COULOMB
 from ..boundaries.coulomb import coulomb_factor
 from ..boundaries.dynamic import MODE as DYNAMIC
 from ..boundaries.lennard_jones import MODE as LENNARD_JONES
 from ..boundaries.lennard_jones import lennard_jones_factor
-from ..kernels import kernel_w_dw, kernel_w_dw_inv, pair_smoothing_length
+from ..kernels import kernel_w_dw, kernel_w_dw_inv, kernel_w_f_inv, pair_smoothing_length
 from ..neighbors import row_slice
 from .continuity import continuity_term, density_diffusion_term, hydrostatic_density_difference
-from .momentum import artificial_viscosity, laminar_viscosity, pressure_term, xsph_term
+from .momentum import artificial_viscosity, laminar_viscosity, pressure_over_rho2, pressure_term, xsph_term
 
 FLUID = 0
 DIFFUSION_NONE, DIFFUSION_MOLTENI, DIFFUSION_FOURTAKAS = 0, 1, 2
 
 
 @njit(cache=True, fastmath=True, parallel=True)
-def compute_rates(x, v, v_visc, rho, p, c, m, h, kind,
+def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
                   cell_of, cell_start, order, ncx, ncy, reach,
                   kid, support, symmetrize_max,
                   alpha, beta, nu, eps_xsph,
                   diffusion, delta, c0, rho0, b, gamma, gx, gy,
                   wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
                   acc, drho, dx_xsph, mu_max):
-    """Fill ``acc`` (N, 2) [m/s²], ``drho`` [kg/m³/s], ``dx_xsph`` (N, 2) [m/s] and ``mu_max``.
+    """The reference form of :func:`compute_rates`: every particle gathers from all its
+    neighbours (each pair evaluated twice).  The tests check the pair loop against it.
+
+    Fill ``acc`` (N, 2) [m/s²], ``drho`` [kg/m³/s], ``dx_xsph`` (N, 2) [m/s] and ``mu_max``.
 
     ``mu_max[i]`` is max_j |h·v_ij·x_ij/(r² + η²)| (for the CFL limit of Monaghan 1992).
     ``v_visc`` is the velocity the laminar term sees (the wall's no-slip image velocity for
@@ -133,7 +137,7 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind,
                             # ρ^H_ji = ρ0{[1 + ρ0·g·(x_j − x_i)/B]^(1/γ) − 1}, g·x_ji = −g·x_ij
                             hydro = hydrostatic_density_difference(-rho0 * (gx * dx + gy * dy) / b,
                                                                    rho0, inv_gamma)
-                        dri += density_diffusion_term(rhoi, rhoj, mj, r2, dwdr, eta2, hij, c0,
+                        dri += density_diffusion_term(rhoi, rhoj, mj, r, r2, dwdr, eta2, hij, c0,
                                                       delta, hydro)
                 elif wall_mode == COULOMB:
                     s = coulomb_factor(r, wall_r0, wall_strength)
@@ -189,3 +193,244 @@ def summation_density(x, rho, m, h, kind, cell_of, cell_start, order, ncx, ncy, 
                 num += m[j] * w
                 den += m[j] / rho[j] * w
         out[i] = num / den
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _one_side(partner, fb, rhob, Pb, vbx, vby, sx, sy, dvx, dvy, F, w, r, r2, inv_r2eta, hij, visc_pi,
+              prm):
+    """What particle ``b`` of a pair receives from its partner ``a``: (acc x, acc y, dρ/dt,
+    XSPH x, XSPH y) — the terms the gather form adds to ``b`` for neighbour ``a``, from
+    precomputed per-particle P = p/ρ² and V = m/ρ.  ``(sx, sy)`` = x_b − x_a,
+    ``(dvx, dvy)`` = v_b − v_a, ∇_b W = F·(sx, sy), ``inv_r2eta`` = 1/(r² + η²),
+    ``va_visc`` the partner's no-slip image velocity.  ``partner`` = (fa, dyn_a, m_a, ρ_a,
+    P_a, V_a, va_visc_x, va_visc_y) and ``prm`` the loop's constants are tuples (Numba inlines
+    functions of at most ~30 arguments)."""
+    fa, dyn_a, ma, rhoa, Pa, Va, va_visc_x, va_visc_y = partner
+    (nu, eps_xsph, diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
+     wall_mode, wall_strength, wall_r0, lj_p1, lj_p2) = prm
+    ax = 0.0
+    ay = 0.0
+    dr = 0.0
+    xsx = 0.0
+    xsy = 0.0
+    gradx = F * sx
+    grady = F * sy
+    if not fb:
+        # dynamic wall particle: continuity from fluid neighbours only
+        if dyn_a and fa:
+            dr = continuity_term(ma, dvx, dvy, gradx, grady)
+        return ax, ay, dr, xsx, xsy
+    dr = continuity_term(ma, dvx, dvy, gradx, grady)
+    scale = ma * (Pb + Pa + visc_pi)
+    ax = -scale * gradx
+    ay = -scale * grady
+    if nu > 0.0:
+        # Morris et al. (1997) / Lo & Shao (2002): m_a·4ν(x_ba·∇_b W)/((ρ_b + ρ_a)(r² + η²))·v_ba
+        lam = ma * 4.0 * nu * F * r2 * inv_r2eta / (rhob + rhoa)
+        ax += lam * (vbx - va_visc_x)
+        ay += lam * (vby - va_visc_y)
+    if eps_xsph > 0.0:
+        wx = xsph_term(ma, rhob, rhoa, w)
+        xsx = -eps_xsph * wx * dvx
+        xsy = -eps_xsph * wx * dvy
+    if fa:
+        if diffusion != DIFFUSION_NONE:
+            hydro = 0.0
+            if diffusion == DIFFUSION_FOURTAKAS:
+                # ρ^H_ab = ρ0{[1 + ρ0·g·(x_a − x_b)/B]^(1/γ) − 1}, g·x_ab = −g·(sx, sy)
+                hydro = hydrostatic_density_difference(-rho0_over_b * (gx * sx + gy * sy), rho0, inv_gamma)
+            # Molteni & Colagrossi (2009): 2δhc0·V_a·[(ρ_a − ρ_b) − ρ^H_ab]·(−r·dW/dr)/(r² + η²)
+            dr += 2.0 * delta_c0 * hij * Va * ((rhoa - rhob) - hydro) * (-F * r2) * inv_r2eta
+    elif wall_mode == COULOMB:
+        f = coulomb_factor(r, wall_r0, wall_strength)
+        ax += f * sx
+        ay += f * sy
+    elif wall_mode == LENNARD_JONES:
+        f = lennard_jones_factor(r, wall_r0, wall_strength, lj_p1, lj_p2)
+        ax += f * sx
+        ay += f * sy
+    return ax, ay, dr, xsx, xsy
+
+
+@njit(cache=True, fastmath=True)
+def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
+                 cell_start, order, ncx, ncy, reach,
+                 kid, support2, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
+                 diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
+                 wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
+                 acc, drho, dx_xsph, mu_max):
+    """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1``, each
+    pair once; both particles receive their share."""
+    dynamic = wall_mode == DYNAMIC
+    prm = (nu, eps_xsph, diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
+           wall_mode, wall_strength, wall_r0, lj_p1, lj_p2)
+    h0 = h[0]
+    inv_h0 = 1.0 / h0
+    for cy in range(ncy):
+        for cx in range(lo_col, hi_col):
+            cell = cy * ncx + cx
+            for ki in range(cell_start[cell], cell_start[cell + 1]):
+                i = order[ki]
+                fluid_i = kind[i] == FLUID
+                xi = x[i, 0]
+                yi = x[i, 1]
+                hi = h[i]
+                # i's shares stay in registers; j's go to memory
+                ax_i = 0.0
+                ay_i = 0.0
+                dr_i = 0.0
+                xs_i = 0.0
+                ys_i = 0.0
+                mu_i = 0.0
+                # the forward half of the (2·reach + 1)² block: the rest of the own cell, the
+                # cells above in the own column, and every row of the columns to the right
+                for part in range(3 * reach + 2):
+                    if part == 0:
+                        start, stop = ki + 1, cell_start[cell + 1]
+                    elif part <= reach:
+                        row = cy + part
+                        if row >= ncy:
+                            continue
+                        c_up = row * ncx + cx
+                        start, stop = cell_start[c_up], cell_start[c_up + 1]
+                    else:
+                        row = cy + part - 2 * reach - 1  # −reach … +reach
+                        if row < 0 or row >= ncy or cx + 1 >= ncx:
+                            continue
+                        c_lo = row * ncx + cx + 1
+                        c_hi = row * ncx + min(cx + reach, ncx - 1)
+                        start, stop = cell_start[c_lo], cell_start[c_hi + 1]
+                    for k in range(start, stop):
+                        j = order[k]
+                        fluid_j = kind[j] == FLUID
+                        if not fluid_i and not fluid_j:
+                            continue
+                        dx = xi - x[j, 0]
+                        dy = yi - x[j, 1]
+                        r2 = dx * dx + dy * dy
+                        if uniform_h:
+                            hij = h0
+                            inv_h = inv_h0
+                        else:
+                            hij = pair_smoothing_length(hi, h[j], symmetrize_max)
+                            inv_h = 1.0 / hij
+                        if r2 >= support2 * hij * hij or r2 == 0.0:
+                            continue
+                        r = math.sqrt(r2)
+                        w, F = kernel_w_f_inv(kid, r, inv_h)
+                        dvx = v[i, 0] - v[j, 0]
+                        dvy = v[i, 1] - v[j, 1]
+                        eta2 = 0.01 * hij * hij
+                        inv_r2eta = 1.0 / (r2 + eta2)
+                        # Monaghan (1992): μ = h v·x/(r² + η²); Π = (−α c̄ μ + β μ²)/ρ̄ if approaching
+                        # (μ < 0), written without a branch: in disordered flow its sign is random
+                        mu = hij * (dvx * dx + dvy * dy) * inv_r2eta
+                        mu_in = min(mu, 0.0)
+                        visc = (-alpha * (c[i] + c[j]) * mu_in + 2.0 * beta * mu_in * mu_in) / (rho[i] + rho[j])
+                        mu = abs(mu)
+                        if fluid_i or dynamic:
+                            a_x, a_y, d_r, s_x, s_y = _one_side(
+                                (fluid_j, dynamic, m[j], rho[j], P[j], V[j], v_visc[j, 0], v_visc[j, 1]),
+                                fluid_i, rho[i], P[i], v[i, 0], v[i, 1],
+                                dx, dy, dvx, dvy, F, w, r, r2, inv_r2eta, hij, visc, prm)
+                            ax_i += a_x
+                            ay_i += a_y
+                            dr_i += d_r
+                            xs_i += s_x
+                            ys_i += s_y
+                            mu_i = max(mu_i, mu)
+                        if fluid_j or dynamic:
+                            a_x, a_y, d_r, s_x, s_y = _one_side(
+                                (fluid_i, dynamic, m[i], rho[i], P[i], V[i], v_visc[i, 0], v_visc[i, 1]),
+                                fluid_j, rho[j], P[j], v[j, 0], v[j, 1],
+                                -dx, -dy, -dvx, -dvy, F, w, r, r2, inv_r2eta, hij, visc, prm)
+                            acc[j, 0] += a_x
+                            acc[j, 1] += a_y
+                            drho[j] += d_r
+                            if eps_xsph > 0.0:
+                                dx_xsph[j, 0] += s_x
+                                dx_xsph[j, 1] += s_y
+                            mu_max[j] = max(mu_max[j], mu)  # read for fluid particles only
+                acc[i, 0] += ax_i
+                acc[i, 1] += ay_i
+                drho[i] += dr_i
+                dx_xsph[i, 0] += xs_i
+                dx_xsph[i, 1] += ys_i
+                if fluid_i and mu_i > mu_max[i]:
+                    mu_max[i] = mu_i
+
+
+def compute_rates(x, v, v_visc, rho, p, c, m, h, kind,
+                  cell_of, cell_start, order, ncx, ncy, reach,
+                  kid, support, symmetrize_max,
+                  alpha, beta, nu, eps_xsph,
+                  diffusion, delta, c0, rho0, b, gamma, gx, gy,
+                  wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
+                  acc, drho, dx_xsph, mu_max, work=None, uniform_h=None):
+    """Fill ``acc`` (N, 2) [m/s²], ``drho`` [kg/m³/s], ``dx_xsph`` (N, 2) [m/s] and ``mu_max``
+    (max_j |h·v_ij·x_ij/(r² + η²)|, for the CFL limit of Monaghan 1992), visiting each pair
+    once.
+
+    Same terms as :func:`compute_rates_gather` (the module docstring lists them); each pair is
+    evaluated once and both particles receive their share, which halves the kernel and
+    distance work, and the divisions per pair are cut to two by per-particle P = p/ρ² and
+    V = m/ρ (in ``work``, (N, 2), allocated when not given) and, when every particle has the
+    same h (``uniform_h``; tested when not given), a constant 1/h.  Race-free in parallel by
+    colouring: the grid's cell columns are cut into strips ``reach`` columns wide; a pair found
+    from strip s touches only strips s and s + 1, so all even strips run at once, then all odd
+    strips.  Each thread takes every T-th strip of a colour (T threads), which balances fluid
+    that fills only part of the tank.  ``acc`` includes gravity for fluid particles; wall
+    particles get zero acceleration.
+    """
+    if work is None:
+        work = np.empty((x.shape[0], 2))
+    if uniform_h is None:
+        uniform_h = bool(h.size and np.all(h == h[0]))
+    _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy, reach,
+                kid, support, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
+                diffusion, delta * c0, rho0 / b, rho0, 1.0 / gamma, gx, gy,
+                wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
+                acc, drho, dx_xsph, mu_max, work, get_num_threads())
+
+
+@njit(cache=True, fastmath=True, parallel=True)
+def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy, reach,
+                kid, support, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
+                diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
+                wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
+                acc, drho, dx_xsph, mu_max, work, nthreads):
+    """:func:`compute_rates` on ``nthreads`` threads (the Numba thread count)."""
+    n = x.shape[0]
+    P = work[:, 0]
+    V = work[:, 1]
+    for i in prange(n):
+        acc[i, 0] = 0.0
+        acc[i, 1] = 0.0
+        drho[i] = 0.0
+        dx_xsph[i, 0] = 0.0
+        dx_xsph[i, 1] = 0.0
+        mu_max[i] = 0.0
+        P[i] = pressure_over_rho2(p[i], rho[i])
+        V[i] = m[i] / rho[i]
+    support2 = support * support
+    width = max(reach, 1)
+    nstrips = (ncx + width - 1) // width
+    for colour in range(2):
+        for t in prange(nthreads):
+            for s in range(colour + 2 * t, nstrips, 2 * nthreads):
+                _strip_pairs(s * width, min((s + 1) * width, ncx), x, v, v_visc, rho, c, m, h, kind, P, V,
+                             cell_start, order, ncx, ncy, reach,
+                             kid, support2, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
+                             diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
+                             wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
+                             acc, drho, dx_xsph, mu_max)
+    for i in prange(n):
+        if kind[i] == FLUID:
+            acc[i, 0] += gx
+            acc[i, 1] += gy
+        else:
+            acc[i, 0] = 0.0
+            acc[i, 1] = 0.0
+            dx_xsph[i, 0] = 0.0
+            dx_xsph[i, 1] = 0.0
+            mu_max[i] = 0.0

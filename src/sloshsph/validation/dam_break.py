@@ -112,6 +112,7 @@ def buchner(ctx) -> Outcome:
     P = moving_average(result.probes["p_wall"], 10) / rgh  # 10 ms average, as for Lobovsky
     arrive_ref = T_ref[np.argmax(P_ref > 0.25)]
     arrive = T[np.argmax(P > 0.25)]
+    contact_ref, contact = T_ref[np.argmax(P_ref > 0.1)], T[np.argmax(P > 0.1)]
     plateau_ref = float(P_ref[(T_ref > 3.0) & (T_ref < 5.0)].mean())
     plateau = float(P[(T > 3.0) & (T < 5.0)].mean())
     second_ref = T_ref[(T_ref > 5.0) & (T_ref < 6.5)][np.argmax(P_ref[(T_ref > 5.0) & (T_ref < 6.5)])]
@@ -121,6 +122,8 @@ def buchner(ctx) -> Outcome:
     checks = [
         Check("arrival (p > 0.25ρgH) − experiment's, t·sqrt(g/H)", arrive - arrive_ref, 0.0, "-",
               f"within ±{tol_a} (digitisation ±3 %)", abs(arrive - arrive_ref) < tol_a),
+        Check("first contact (p > 0.1ρgH) − experiment's, t·sqrt(g/H)", contact - contact_ref, 0.0, "-",
+              "reported", None),
         Check("mean pressure 3 < t·sqrt(g/H) < 5 / experiment's", plateau / plateau_ref, 1.0, "-",
               f"within {100 * tol_p:.0f} %", abs(plateau / plateau_ref - 1) < tol_p),
         Check("second peak (reflected wave) time − experiment's", second - second_ref, 0.0, "-", "reported", None),

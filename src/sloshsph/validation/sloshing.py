@@ -234,18 +234,22 @@ STROKE_START = 6.21
 
 
 def _bredmose_impacts(result) -> dict[str, float]:
-    """Times of the right-wall run-up and of the left-wall impact after the stroke: the peaks
-    of the 20 ms-averaged wall pressure, skipping the first 0.1 s of the stroke, where the
-    tank's sudden acceleration loads the walls before any wave arrives."""
+    """Times of the run-up at the right wall and then at the left wall after the stroke: the
+    highest surface at the gauges 5 cm from each wall (after the stroke starts, and for the
+    left wall after the right-wall run-up), and the 20 ms-averaged pressure peaks at 25 mm
+    in the same windows.  The gauges, not the transducers, time the impacts: on the right
+    wall the 25 mm transducer is dominated by the tank's sudden acceleration at the stroke
+    and shows no distinct wave peak."""
     t = result.probes["time"]
-    out = {}
-    after = t > STROKE_START + 0.1
-    p_right = moving_average(result.probes["right_25mm"], 20)
-    out["right"] = float(t[after][np.argmax(p_right[after])])
+    after = t > STROKE_START
+    out = {"right": float(t[after][np.argmax(result.probes["eta_right"][after])])}
     later = t > out["right"] + 0.2
+    out["left"] = float(t[later][np.argmax(result.probes["eta_left"][later])]) if later.any() else float("nan")
+    p_right = moving_average(result.probes["right_25mm"], 20)
     p_left = moving_average(result.probes["left_25mm"], 20)
-    out["left"] = float(t[later][np.argmax(p_left[later])]) if later.any() else float("nan")
-    out["p_right"], out["p_left"] = float(p_right[after].max()), float(p_left[later].max())
+    settled = t > STROKE_START + 0.1  # skip the acceleration transient of the stroke
+    out["p_right"] = float(p_right[settled].max())
+    out["p_left"] = float(p_left[later].max()) if later.any() else float("nan")
     return out
 
 
@@ -265,28 +269,37 @@ def bredmose(ctx) -> Outcome:
     checks = []
     for wall in ("right", "left"):
         err = base[wall] - BREDMOSE_EXPERIMENT[wall]
-        checks.append(Check(f"{wall}-wall impact time − experiment's ({BREDMOSE_EXPERIMENT[wall]} s), rate 12/s",
+        checks.append(Check(f"{wall}-wall run-up time − experiment's impact ({BREDMOSE_EXPERIMENT[wall]} s), rate 12/s",
                             err, 0.0, "s", f"|Δt| < {tol} s", abs(err) < tol))
         checks.append(Check(f"{wall}-wall: thesis' SPH − experiment's", BREDMOSE_THESIS[wall] - BREDMOSE_EXPERIMENT[wall],
                             0.0, "s", "reported (the thesis, section 5.4)", None))
         if len(rates) > 1:
             spread = [found[r][wall] for r in rates]
-            checks.append(Check(f"{wall}-wall impact time spread over stroke rates {rates[0]:g}–{rates[-1]:g}/s",
+            checks.append(Check(f"{wall}-wall run-up time spread over stroke rates {rates[0]:g}–{rates[-1]:g}/s",
                                 max(spread) - min(spread), None, "s", "reported (sensitivity to the unknown rate)",
                                 None))
     rgh = case.fluid.density * 9.81 * case.fill[0].depth
-    checks.append(Check("right-wall run-up peak / ρgh (20 ms avg)", base["p_right"] / rgh, None, "-", "reported", None))
-    checks.append(Check("left-wall impact peak / ρgh (20 ms avg)", base["p_left"] / rgh, None, "-", "reported", None))
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
-    for ax, wall, probe in ((axes[0], "right", "right_25mm"), (axes[1], "left", "left_25mm")):
-        for rate in rates:
-            pr = series[rate]
-            ax.plot(pr["time"], moving_average(pr[probe], 20) / rgh, lw=1.0 if rate == 12.0 else 0.6,
-                    label=f"sloshsph, stroke rate {rate:g}/s")
-        ax.axvline(BREDMOSE_EXPERIMENT[wall], color="k", ls="--", lw=1, label="experiment's impact")
-        ax.axvline(BREDMOSE_THESIS[wall], color="k", ls=":", lw=1, label="the thesis' SPH")
-        ax.set_xlim(5.0, 8.0)
-        finish(ax, "time [s]" if wall == "left" else "", f"{wall} wall, 25 mm: p/ρgh")
+    checks.append(Check("right wall, 25 mm: highest 20 ms-averaged pressure after the stroke / ρgh",
+                        base["p_right"] / rgh, None, "-", "reported", None))
+    checks.append(Check("left wall, 25 mm: impact peak (20 ms avg) / ρgh", base["p_left"] / rgh, None, "-",
+                        "reported", None))
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True, constrained_layout=True)
+    for rate in rates:
+        pr = series[rate]
+        lw = 1.2 if rate == 12.0 else 0.6
+        axes[0].plot(pr["time"], pr["eta_right"] * 1000, lw=lw, label=f"right gauge, rate {rate:g}/s")
+        axes[0].plot(pr["time"], pr["eta_left"] * 1000, lw=lw, ls="--", label=f"left gauge, rate {rate:g}/s")
+        axes[1].plot(pr["time"], moving_average(pr["right_25mm"], 20) / rgh, lw=lw, label=f"rate {rate:g}/s")
+        axes[2].plot(pr["time"], moving_average(pr["left_25mm"], 20) / rgh, lw=lw, label=f"rate {rate:g}/s")
+    for ax in axes:
+        for wall, ls in (("right", "-"), ("left", "--")):
+            ax.axvline(BREDMOSE_EXPERIMENT[wall], color="k", ls=ls, lw=0.8)
+            ax.axvline(BREDMOSE_THESIS[wall], color="0.5", ls=ls, lw=0.8)
+        ax.set_xlim(5.0, 8.3)
+    axes[0].set_title("black: the experiment's impacts (right —, left --); grey: the thesis' SPH", fontsize=9)
+    finish(axes[0], "", "surface 5 cm from the wall [mm]")
+    finish(axes[1], "", "right wall, 25 mm: p/ρgh")
+    finish(axes[2], "time [s]", "left wall, 25 mm: p/ρgh")
     save_figure(fig, ctx, "bredmose-h10")
     return Outcome("bredmose-h10", "Bredmose et al. (2003) H10: impact times after the stroke",
                    "Bredmose et al. (2003) J. Fluid Mech. 490:217 (experiment: 6.52 s right, 7.52 s left); "
@@ -294,5 +307,6 @@ def bredmose(ctx) -> Outcome:
                    figure="figures/bredmose-h10.png",
                    notes=["The stroke's rate is not published: 12/s makes the stroke take ~0.3 s as in the "
                           "thesis' Fig. 29; 8/s and 16/s show how much the impact times depend on it.",
-                          "Impacts are the peaks of the 20 ms-averaged wall pressure, skipping the first 0.1 s "
-                          "of the stroke (the tank's sudden acceleration, not a wave)."])
+                          "Impacts are timed by the run-up: the highest surface at the gauges 5 cm from each "
+                          "wall.  The right-wall transducer at 25 mm is dominated by the tank's sudden "
+                          "acceleration at the stroke and shows no distinct wave peak."])

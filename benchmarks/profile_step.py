@@ -1,0 +1,85 @@
+"""Where one step's time goes, kernel by kernel, on ``benchmark-dam-break`` (or any case):
+
+    python -m benchmarks.profile_step [CASE] [--dx DX] [--repeat N]
+
+Each part of a leap-frog step is called ``--repeat`` times on the running state (after 20
+settling steps) and its mean time printed; the pair loop is also timed in its gather form
+(each pair twice, the reference of the tests) and with float32 copies of the per-particle
+arrays other than positions (the float32 experiment of benchmarks/RESULTS.md), with the
+largest relative change of the rates that float32 causes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from sloshsph.config import resolve_case
+from sloshsph.engine import Engine
+from sloshsph.integrators import INTEGRATORS
+from sloshsph.physics.eos import update_pressure
+from sloshsph.physics.rates import compute_rates, compute_rates_gather
+
+
+def timed(fn, repeat):
+    fn()
+    start = time.perf_counter()
+    for _ in range(repeat):
+        fn()
+    return (time.perf_counter() - start) / repeat * 1e3
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("case", nargs="?", default="benchmark-dam-break")
+    parser.add_argument("--dx", type=float, default=None)
+    parser.add_argument("--repeat", type=int, default=50)
+    parser.add_argument("--set", action="append", default=[])
+    parser.add_argument("--at", type=float, default=0.0, help="advance to this time first [s]")
+    args = parser.parse_args()
+    case = resolve_case(args.case, ["output.snapshots=false", "output.plots=false", *args.set], dx=args.dx)
+    e = Engine(case)
+    integrator = INTEGRATORS[case.time.integrator](e)
+    t = 0.0
+    for _ in range(20):
+        t += integrator.step(t)
+    while t < args.at:
+        t += integrator.step(t)
+    s = e.state
+    sph = case.sph
+    args_rates = lambda: (s.x, s.v, e.v_visc, s.rho, s.p, e.c, s.m, s.h, s.kind, *e.grid.arrays(),  # noqa: E731
+                          e.kernel.kid, e.kernel.support, sph.symmetrization == "max",
+                          sph.artificial_viscosity.alpha, sph.artificial_viscosity.beta, e.nu,
+                          sph.xsph, e.diffusion, e.delta, e.c0, e.rho0, e.b, e.gamma, e.gx, e.gy,
+                          e.boundary.mode, e.wall_strength, e.wall_r0, e.lj_p1, e.lj_p2)
+    out = (e.acc, e.drho, e.dx_xsph, e.mu_max)
+    rows = {
+        "whole step (leap-frog)": lambda: integrator.step(t),
+        "cell binning": lambda: e.grid.build(s.x),
+        "re-sort by cell (every sort_interval steps)": e.sort_by_cell,
+        "equation of state": lambda: update_pressure(s.rho, s.p, e.c, e.rho0, e.b, e.gamma, e.c0),
+        "pair loop (each pair once)": lambda: compute_rates(*args_rates(), *out, work=e._pair_work,
+                                                            uniform_h=e._uniform_h),
+        "pair loop, gather form (each pair twice)": lambda: compute_rates_gather(*args_rates(), *out),
+        "adaptive time step": e.time_step,
+    }
+    print(f"# {args.case} at t = {t:.3f} s: {s.n} particles ({s.n_fluid} fluid), {args.repeat} calls each")
+    for label, fn in rows.items():
+        print(f"{label:<46} {timed(fn, args.repeat):8.3f} ms", flush=True)
+    # float32 experiment: everything but positions in float32
+    ref = [a.copy() for a in out]
+    compute_rates(*args_rates(), *ref)
+    a = list(args_rates())
+    for k in (1, 2, 3, 4, 5, 6, 7):  # v, v_visc, rho, p, c, m, h
+        a[k] = a[k].astype(np.float32)
+    out32 = [np.zeros_like(o, dtype=np.float32) for o in out]
+    ms = timed(lambda: compute_rates(*a, *out32, work=np.zeros((s.n, 2), np.float32)), args.repeat)
+    err = [float(np.max(np.abs(o32 - r)) / max(np.max(np.abs(r)), 1e-30)) for o32, r in zip(out32, ref)]
+    print(f"{'pair loop, float32 (positions float64)':<46} {ms:8.3f} ms   largest relative change: "
+          f"acc {err[0]:.1e}, dρ/dt {err[1]:.1e}")
+
+
+if __name__ == "__main__":
+    main()

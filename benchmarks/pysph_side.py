@@ -1,0 +1,70 @@
+"""PySPH side by side: PySPH from PyPI in its own environment, its ``dam_break_2d`` example
+timed on this machine, and the equivalent sloshsph case.
+
+PySPH builds from source: numpy, Cython, mako, beaker, cyarray and compyle first, then
+``pip install --no-build-isolation pysph`` (about five minutes on two cores, once; the
+environment is kept in ``.bench/pysph``).  Its example runs with ``--openmp`` on the same
+thread count as sloshsph; the first run compiles its kernels (cached in ``~/.pysph``) and is
+not timed.  Steps are read from the name of PySPH's last output file
+(``dam_break_2d_<iteration>.npz``), particles from that file, and the time from the wall
+clock of the timed run minus PySPH's own set-up time (its log's "Setup took").
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+PACKAGES = ["numpy", "Cython", "mako", "beaker", "cyarray", "compyle", "setuptools", "wheel", "h5py"]
+
+_COUNT = r"""
+import glob, json, os, sys
+from pysph.solver.utils import load
+files = glob.glob(os.path.join(sys.argv[1], "dam_break_2d_*.npz"))
+last = max(files, key=lambda f: int(f.rsplit("_", 1)[1].split(".")[0]))
+data = load(last)
+n = sum(pa.get_number_of_particles() for pa in data["arrays"].values())
+print(json.dumps({"particles": n, "steps": int(last.rsplit("_", 1)[1].split(".")[0]),
+                  "t": float(data["solver_data"]["t"])}))
+"""
+
+
+def ensure_env(env: Path, log) -> Path:
+    python = env / "bin" / "python"
+    if python.exists() and subprocess.run([python, "-c", "import pysph"], capture_output=True).returncode == 0:
+        return python
+    log(f"installing PySPH into {env} (once; a few minutes) …")
+    subprocess.run([sys.executable, "-m", "venv", str(env)], check=True)
+    pip = [str(python), "-m", "pip", "install", "--quiet"]
+    subprocess.run(pip + ["--upgrade", "pip"], check=True)
+    subprocess.run(pip + PACKAGES, check=True)
+    subprocess.run(pip + ["--no-build-isolation", "pysph"], check=True)
+    return python
+
+
+def run_pysph(python: Path, work: Path, dx: float, tf: float, threads: int) -> dict:
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    cmd = [str(python), "-m", "pysph.examples.dam_break_2d", "--openmp", "--dx", str(dx), "--pfreq", "100000000"]
+    # warm-up: compiles (or loads) PySPH's generated extension
+    subprocess.run(cmd + ["--tf", str(min(tf, 0.002)), "-d", str(work / "warm")], env=env, check=True,
+                   capture_output=True)
+    out = work / "timed"
+    start = time.perf_counter()
+    subprocess.run(cmd + ["--tf", str(tf), "-d", str(out)], env=env, check=True, capture_output=True)
+    wall = time.perf_counter() - start
+    setup = 0.0
+    for logfile in out.glob("*.log"):
+        m = re.search(r"Setup took:\s*([0-9.]+)", logfile.read_text())
+        if m:
+            setup = float(m.group(1))
+    import json
+
+    counted = json.loads(subprocess.run([str(python), "-c", _COUNT, str(out)], env=env, check=True,
+                                        capture_output=True, text=True).stdout)
+    wall_run = wall - setup
+    return {"particles": counted["particles"], "steps": counted["steps"], "wall": wall_run,
+            "rate": counted["particles"] * counted["steps"] / wall_run, "setup": setup, "t": counted["t"]}
