@@ -19,7 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-PACKAGES = ["numpy", "Cython", "mako", "beaker", "cyarray", "compyle", "setuptools", "wheel", "h5py"]
+PACKAGES = ["numpy", "Cython", "mako", "beaker", "cyarray", "compyle", "setuptools", "wheel"]
 
 _COUNT = r"""
 import glob, json, os, sys

@@ -137,9 +137,11 @@ class Engine:
         self.mu_max = np.zeros(n)
         self.c = np.zeros(n)
         self.wall_acc = np.zeros((n, 2))  # prescribed wall acceleration [m/s²]
-        self.v_visc = np.zeros((n, 2))  # velocity seen by the laminar term (no-slip image)
         self.no_slip = case.sph.no_slip
-        self._rho_work = np.zeros(n)
+        # velocity the laminar term sees: the no-slip image on walls with extrapolated pressure,
+        # else the velocity itself (an alias, no copy)
+        self.v_visc = np.zeros((n, 2)) if self.extrapolate_walls else self.state.v
+        self._rho_work = np.zeros(n) if self.summation else np.zeros(0)
         self._pair_work = np.zeros((n, 2))  # the pair loop's per-particle p/ρ² and m/ρ
         self._uniform_h = bool(np.all(self.state.h == self.state.h[0]))
         self.grid = self._make_grid()
@@ -221,7 +223,7 @@ class Engine:
         self.dx_xsph = self.dx_xsph[order]
         self.mu_max = self.mu_max[order]
         self.wall_acc = self.wall_acc[order]
-        self.v_visc = self.v_visc[order]
+        self.v_visc = self.v_visc[order] if self.extrapolate_walls else self.state.v
         self.c = self.c[order]
         self.grid.build(self.state.x)
 
@@ -254,7 +256,7 @@ class Engine:
                                       sym_max, self.gx, self.gy, self.rho0, self.b, self.gamma)
         sph = self.case.sph
         if not self.extrapolate_walls:
-            self.v_visc[:] = s.v
+            self.v_visc = s.v
         compute_rates(s.x, s.v, self.v_visc, s.rho, s.p, self.c, s.m, s.h, s.kind, *self.grid.arrays(),
                       self.kernel.kid, self.kernel.support, sym_max,
                       sph.artificial_viscosity.alpha, sph.artificial_viscosity.beta, self.nu,

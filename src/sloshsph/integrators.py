@@ -77,14 +77,15 @@ def _symplectic_density(rho, rho_from, drho, h, h_from, dt, kind, dynamic_walls,
 class Leapfrog:
     """Leap-frog of Liu & Liu (2003); see the module docstring."""
 
-    per_particle = ("v_half", "rho_half", "h_half")
-
     def __init__(self, engine):
         self.engine = engine
         n = engine.state.n
         self.v_half = np.zeros((n, 2))
         self.rho_half = np.zeros(n)
-        self.h_half = np.zeros(n)
+        # h at the half step only when h varies (otherwise h itself, never written)
+        self.variable_h = engine.case.sph.variable_h
+        self.per_particle = ("v_half", "rho_half", "h_half") if self.variable_h else ("v_half", "rho_half")
+        self.h_half = np.zeros(n) if self.variable_h else engine.state.h
         self.dt_prev = 0.0
         self.started = False
         engine.integrator = self
@@ -97,7 +98,8 @@ class Leapfrog:
             # s.v, s.rho hold the half-step values: keep them, predict the values at t^n
             self.v_half[:] = s.v
             self.rho_half[:] = s.rho
-            self.h_half[:] = s.h
+            if self.variable_h:
+                self.h_half[:] = s.h
             _kick(s.v, self.v_half, e.acc, 0.5 * self.dt_prev, s.kind)
             _advance_density(s.rho, self.rho_half, e.drho, s.h, self.h_half, 0.5 * self.dt_prev,
                              s.kind, dyn, rho0, var_h)
@@ -110,7 +112,7 @@ class Leapfrog:
             v_from, rho_from, h_from = self.v_half, self.rho_half, self.h_half
         else:
             kick = 0.5 * dt
-            v_from, rho_from, h_from = s.v.copy(), s.rho.copy(), s.h.copy()
+            v_from, rho_from, h_from = s.v.copy(), s.rho.copy(), (s.h.copy() if self.variable_h else s.h)
         _kick(s.v, v_from, e.acc, kick, s.kind)
         _advance_density(s.rho, rho_from, e.drho, s.h, h_from, kick, s.kind, dyn, rho0, var_h)
         _drift(s.x, s.x, s.v, e.dx_xsph, dt, s.kind)

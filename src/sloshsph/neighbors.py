@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 
 @dataclass
@@ -35,11 +35,11 @@ class CellGrid:
     reach : int
         Cells searched on each side: the cell edge is support radius / reach (reach 2
         visits a 5 × 5 block of half-size cells, 30 % fewer candidates than 3 × 3).
-    cell_start : (ncx·ncy + 1,) int64
+    cell_start : (ncx·ncy + 1,) int32
         Start of each cell's slice of ``order``.
-    order : (N,) int64
+    order : (N,) int32
         Particle indices sorted by cell.
-    cell_of : (N,) int64
+    cell_of : (N,) int32
         Cell index of each particle.
     """
 
@@ -66,14 +66,14 @@ class CellGrid:
             size = radius / reach
             ncx = max(1, int(np.ceil((float(upper[0]) - x0) / size)))
             ncy = max(1, int(np.ceil((float(upper[1]) - y0) / size)))
-        return cls(x0, y0, float(size), ncx, ncy, reach, np.zeros(ncx * ncy + 1, np.int64),
-                   np.zeros(n, np.int64), np.zeros(n, np.int64))
+        return cls(x0, y0, float(size), ncx, ncy, reach, np.zeros(ncx * ncy + 1, np.int32),
+                   np.zeros(n, np.int32), np.zeros(n, np.int32))
 
     def build(self, x: np.ndarray) -> None:
         """Bin the positions ``x`` (N, 2) into the cells."""
         if self.order.size != x.shape[0]:
-            self.order = np.zeros(x.shape[0], np.int64)
-            self.cell_of = np.zeros(x.shape[0], np.int64)
+            self.order = np.zeros(x.shape[0], np.int32)
+            self.cell_of = np.zeros(x.shape[0], np.int32)
         bin_particles(x, self.x0, self.y0, 1.0 / self.size, self.ncx, self.ncy,
                       self.cell_of, self.cell_start, self.order)
 
@@ -82,29 +82,33 @@ class CellGrid:
         return (self.cell_of, self.cell_start, self.order, self.ncx, self.ncy, self.reach)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def bin_particles(x, x0, y0, inv_size, ncx, ncy, cell_of, cell_start, order):
-    """Counting sort of particles into cells (stable: by index within a cell)."""
+    """Counting sort of particles into cells (stable: by index within a cell).
+
+    The cell of every particle is computed in parallel; then one serial pass counts, one
+    prefix sum turns the counts into the end of each cell, and placing the particles in
+    reverse order moves each cell's end back to its start (no second pass over the cells)."""
     n = x.shape[0]
-    cell_start[:] = 0
-    for i in range(n):
+    ncells = ncx * ncy
+    for i in prange(n):
         cx = int((x[i, 0] - x0) * inv_size)
         cy = int((x[i, 1] - y0) * inv_size)
         cx = min(max(cx, 0), ncx - 1)
         cy = min(max(cy, 0), ncy - 1)
-        c = cy * ncx + cx
-        cell_of[i] = c
-        cell_start[c + 1] += 1
-    for c in range(ncx * ncy):
-        cell_start[c + 1] += cell_start[c]
-    # second pass: place each particle after the ones already in its cell
+        cell_of[i] = cy * ncx + cx
+    cell_start[:] = 0
     for i in range(n):
+        cell_start[cell_of[i]] += 1
+    total = 0
+    for c in range(ncells):
+        total += cell_start[c]
+        cell_start[c] = total
+    cell_start[ncells] = n
+    for i in range(n - 1, -1, -1):
         c = cell_of[i]
+        cell_start[c] -= 1
         order[cell_start[c]] = i
-        cell_start[c] += 1
-    for c in range(ncx * ncy, 0, -1):
-        cell_start[c] = cell_start[c - 1]
-    cell_start[0] = 0
 
 
 @njit(cache=True, inline="always")

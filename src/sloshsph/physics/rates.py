@@ -328,6 +328,55 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                         mu_in = min(mu, 0.0)
                         visc = (-alpha * (c[i] + c[j]) * mu_in + 2.0 * beta * mu_in * mu_in) / (rho[i] + rho[j])
                         mu = abs(mu)
+                        if fluid_i and fluid_j:
+                            # the common fluid–fluid pair, both shares at once: the same terms as
+                            # _one_side twice, with the shared factors computed once
+                            mi = m[i]
+                            mj = m[j]
+                            gx_ = F * dx
+                            gy_ = F * dy
+                            vdw = dvx * gx_ + dvy * gy_  # v_ij·∇_i W = v_ji·∇_j W
+                            d_i = mj * vdw
+                            d_j = mi * vdw
+                            if diffusion != DIFFUSION_NONE:
+                                hydro = 0.0
+                                if diffusion == DIFFUSION_FOURTAKAS:
+                                    # ρ^H_ji for i; ρ^H_ij (argument of opposite sign) for j
+                                    arg = -rho0_over_b * (gx * dx + gy * dy)
+                                    hydro = hydrostatic_density_difference(arg, rho0, inv_gamma)
+                                    hydro_j = hydrostatic_density_difference(-arg, rho0, inv_gamma)
+                                else:
+                                    hydro_j = 0.0
+                                dd = 2.0 * delta_c0 * hij * (-F * r2) * inv_r2eta
+                                drh = rho[j] - rho[i]
+                                d_i += dd * V[j] * (drh - hydro)
+                                d_j += dd * V[i] * (-drh - hydro_j)
+                            scale = P[i] + P[j] + visc
+                            a_ix = -mj * scale * gx_
+                            a_iy = -mj * scale * gy_
+                            a_jx = mi * scale * gx_
+                            a_jy = mi * scale * gy_
+                            if nu > 0.0:
+                                lam = 4.0 * nu * F * r2 * inv_r2eta / (rho[i] + rho[j])
+                                a_ix += mj * lam * dvx
+                                a_iy += mj * lam * dvy
+                                a_jx -= mi * lam * dvx
+                                a_jy -= mi * lam * dvy
+                            if eps_xsph > 0.0:
+                                wx = eps_xsph * w / (0.5 * (rho[i] + rho[j]))
+                                xs_i -= mj * wx * dvx
+                                ys_i -= mj * wx * dvy
+                                dx_xsph[j, 0] += mi * wx * dvx
+                                dx_xsph[j, 1] += mi * wx * dvy
+                            ax_i += a_ix
+                            ay_i += a_iy
+                            dr_i += d_i
+                            mu_i = max(mu_i, mu)
+                            acc[j, 0] += a_jx
+                            acc[j, 1] += a_jy
+                            drho[j] += d_j
+                            mu_max[j] = max(mu_max[j], mu)
+                            continue
                         if fluid_i or dynamic:
                             a_x, a_y, d_r, s_x, s_y = _one_side(
                                 (fluid_j, dynamic, m[j], rho[j], P[j], V[j], v_visc[j, 0], v_visc[j, 1]),
