@@ -95,12 +95,17 @@ def main() -> None:
         from .pysph_side import ensure_env, run_pysph
 
         python = ensure_env(ROOT / ".bench" / "pysph", lambda m: print("  " + m, flush=True))
+        dx, tf = 0.0101, 0.05  # at dx = 0.01 exactly PySPH's example crashes in its first step
         with tempfile.TemporaryDirectory() as tmp:
-            py = run_pysph(python, Path(tmp), 0.01, 0.05, t)
-        show("PySPH 1.0 dam_break_2d (dx 0.01, 0.05 s)", py)
-        ours = measure("benchmark-dam-break", full=True, end=0.05, threads=t,
+            py = run_pysph(python, Path(tmp), dx, tf, t)
+        ours = measure("benchmark-dam-break", full=True, end=tf, dx=dx, threads=t,
                        overrides=["tank.height=4.0", "particles.boundary_layers=4"])
-        show("sloshsph, same tank and walls (0.05 s)", ours, f"{ours['rate'] / py['rate']:.2f}× PySPH")
+        if "error" in py:
+            print(f"  PySPH 1.0b2 dam_break_2d (dx {dx}, {tf} s): {py['error']} — no ratio", flush=True)
+            show(f"sloshsph, PySPH's tank and walls ({tf} s)", ours)
+        else:
+            show(f"PySPH 1.0b2 dam_break_2d (dx {dx}, {tf} s)", py)
+            show(f"sloshsph, PySPH's tank and walls ({tf} s)", ours, f"{ours['rate'] / py['rate']:.2f}× PySPH")
 
     # 3. scaling with N (fixed work per size: ~3·10⁷ particle-steps)
     sizes = [0.014, 0.01, 0.005, 0.0025] + ([] if args.quick else [0.00125, 0.0007])

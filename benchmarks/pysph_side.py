@@ -3,7 +3,10 @@ timed on this machine, and the equivalent sloshsph case.
 
 PySPH builds from source: numpy, Cython, mako, beaker, cyarray and compyle first, then
 ``pip install --no-build-isolation pysph`` (about five minutes on two cores, once; the
-environment is kept in ``.bench/pysph``).  Its example runs with ``--openmp`` on the same
+environment is kept in ``.bench/pysph``).  numpy < 2 and Cython < 3.1: PySPH 1.0b2 does not
+build with Cython 0.29, and its example crashed at start with numpy 2 here.  Its OpenMP
+threads get a 256 MiB stack (``OMP_STACKSIZE``): with the default the example crashed at
+~25 000 particles in the first step.  Its example runs with ``--openmp`` on the same
 thread count as sloshsph; the first run compiles its kernels (cached in ``~/.pysph``) and is
 not timed.  Steps are read from the name of PySPH's last output file
 (``dam_break_2d_<iteration>.npz``), particles from that file, and the time from the wall
@@ -12,6 +15,7 @@ clock of the timed run minus PySPH's own set-up time (its log's "Setup took").
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -19,7 +23,7 @@ import sys
 import time
 from pathlib import Path
 
-PACKAGES = ["numpy", "Cython", "mako", "beaker", "cyarray", "compyle", "setuptools", "wheel"]
+PACKAGES = ["numpy<2", "Cython<3.1", "mako", "beaker", "setuptools", "wheel", "matplotlib"]
 
 _COUNT = r"""
 import glob, json, os, sys
@@ -42,27 +46,33 @@ def ensure_env(env: Path, log) -> Path:
     pip = [str(python), "-m", "pip", "install", "--quiet"]
     subprocess.run(pip + ["--upgrade", "pip"], check=True)
     subprocess.run(pip + PACKAGES, check=True)
+    subprocess.run(pip + ["--no-build-isolation", "--no-binary", "cyarray", "cyarray", "compyle"], check=True)
     subprocess.run(pip + ["--no-build-isolation", "pysph"], check=True)
     return python
 
 
 def run_pysph(python: Path, work: Path, dx: float, tf: float, threads: int) -> dict:
-    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    """Time PySPH's dam_break_2d to ``tf``.  Returns the measurement, or ``{"error": ...}``
+    when PySPH fails (it is a side-by-side, not a dependency: its failure is reported)."""
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_STACKSIZE="256M")
     cmd = [str(python), "-m", "pysph.examples.dam_break_2d", "--openmp", "--dx", str(dx), "--pfreq", "100000000"]
     # warm-up: compiles (or loads) PySPH's generated extension
-    subprocess.run(cmd + ["--tf", str(min(tf, 0.002)), "-d", str(work / "warm")], env=env, check=True,
-                   capture_output=True)
+    warm = subprocess.run(cmd + ["--tf", str(min(tf, 0.001)), "-d", str(work / "warm")], env=env,
+                          capture_output=True, text=True)
+    if warm.returncode != 0:
+        return {"error": f"PySPH warm-up exited with {warm.returncode}"}
     out = work / "timed"
     start = time.perf_counter()
-    subprocess.run(cmd + ["--tf", str(tf), "-d", str(out)], env=env, check=True, capture_output=True)
+    run = subprocess.run(cmd + ["--tf", str(tf), "-d", str(out)], env=env, capture_output=True, text=True)
     wall = time.perf_counter() - start
+    if not list(out.glob("dam_break_2d_*.npz"))[1:]:
+        signal = f" (signal {-run.returncode})" if run.returncode < 0 else ""
+        return {"error": f"PySPH exited with {run.returncode}{signal} after {wall:.1f} s, before t = {tf} s"}
     setup = 0.0
     for logfile in out.glob("*.log"):
         m = re.search(r"Setup took:\s*([0-9.]+)", logfile.read_text())
         if m:
             setup = float(m.group(1))
-    import json
-
     counted = json.loads(subprocess.run([str(python), "-c", _COUNT, str(out)], env=env, check=True,
                                         capture_output=True, text=True).stdout)
     wall_run = wall - setup

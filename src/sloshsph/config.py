@@ -210,7 +210,8 @@ class SphSection(_Section):
     laminar_viscosity: bool = Field(True, description="include the physical viscous term (Morris 1997)")
     neighbors: Literal["cell_list", "all_pairs"] = Field(
         "cell_list", description="neighbour search: cell-linked list, or the all-pair reference")
-    sort_interval: int = Field(10, ge=0, description="re-sort particles by cell every N steps (0: never)")
+    sort_interval: int = Field(100, ge=0, description="re-sort particles by cell every N steps (0: never); "
+                               "100 measured fastest on benchmark-dam-break (benchmarks/RESULTS.md)")
     artificial_viscosity: ArtificialViscosity = Field(default_factory=ArtificialViscosity)
     density_diffusion: DensityDiffusion = Field(default_factory=DensityDiffusion)
     coulomb: CoulombWall = Field(default_factory=CoulombWall)

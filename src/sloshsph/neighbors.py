@@ -84,7 +84,8 @@ class CellGrid:
 
 @njit(cache=True, parallel=True)
 def bin_particles(x, x0, y0, inv_size, ncx, ncy, cell_of, cell_start, order):
-    """Counting sort of particles into cells (stable: by index within a cell).
+    """Counting sort of particles into cells (stable: by index within a cell), cells numbered
+    column by column (``cx·ncy + cy``).
 
     The cell of every particle is computed in parallel; then one serial pass counts, one
     prefix sum turns the counts into the end of each cell, and placing the particles in
@@ -96,7 +97,7 @@ def bin_particles(x, x0, y0, inv_size, ncx, ncy, cell_of, cell_start, order):
         cy = int((x[i, 1] - y0) * inv_size)
         cx = min(max(cx, 0), ncx - 1)
         cy = min(max(cy, 0), ncy - 1)
-        cell_of[i] = cy * ncx + cx
+        cell_of[i] = cx * ncy + cy
     cell_start[:] = 0
     for i in range(n):
         cell_start[cell_of[i]] += 1
@@ -113,18 +114,19 @@ def bin_particles(x, x0, y0, inv_size, ncx, ncy, cell_of, cell_start, order):
 
 @njit(cache=True, inline="always")
 def row_slice(cell, k, ncx, ncy, cell_start, reach):
-    """``(start, stop)`` slice of ``order`` for row ``k`` (0 … 2·reach) of the block of
-    (2·reach + 1)² cells around ``cell``.  Cells in one grid row are consecutive, so each
-    block row is one slice; rows outside the grid give an empty slice.  Returns scalars (no
-    allocation in hot loops).
+    """``(start, stop)`` slice of ``order`` for slice ``k`` (0 … 2·reach) of the block of
+    (2·reach + 1)² cells around ``cell``: the cells of block column k.  Cells are numbered
+    column by column (``cx·ncy + cy``), so the cells of one grid column are consecutive and
+    each block column is one slice; columns outside the grid give an empty slice.  Returns
+    scalars (no allocation in hot loops).
     """
-    cx = cell % ncx
-    row = cell // ncx - reach + k
-    if row < 0 or row >= ncy:
+    cy = cell % ncy
+    col = cell // ncy - reach + k
+    if col < 0 or col >= ncx:
         return 0, 0
-    lo_x = max(cx - reach, 0)
-    hi_x = min(cx + reach, ncx - 1)
-    return cell_start[row * ncx + lo_x], cell_start[row * ncx + hi_x + 1]
+    lo_y = max(cy - reach, 0)
+    hi_y = min(cy + reach, ncy - 1)
+    return cell_start[col * ncy + lo_y], cell_start[col * ncy + hi_y + 1]
 
 
 @njit(cache=True)
@@ -132,7 +134,7 @@ def point_cell(px, py, x0, y0, inv_size, ncx, ncy):
     """Cell index of an arbitrary point (clamped to the grid)."""
     cx = min(max(int((px - x0) * inv_size), 0), ncx - 1)
     cy = min(max(int((py - y0) * inv_size), 0), ncy - 1)
-    return cy * ncx + cx
+    return cx * ncy + cy
 
 
 @njit(cache=True)

@@ -259,16 +259,20 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                  diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
                  wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
                  acc, drho, dx_xsph, mu_max):
-    """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1``, each
-    pair once; both particles receive their share."""
+    """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1`` (one
+    contiguous block of particles: cells are numbered column by column), each pair once; both
+    particles receive their share."""
     dynamic = wall_mode == DYNAMIC
     prm = (nu, eps_xsph, diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
            wall_mode, wall_strength, wall_r0, lj_p1, lj_p2)
     h0 = h[0]
     inv_h0 = 1.0 / h0
-    for cy in range(ncy):
-        for cx in range(lo_col, hi_col):
-            cell = cy * ncx + cx
+    # hydrostatic_density_difference = ρ0·a·x·(1 + (a − 1)x/2 + (a − 1)(a − 2)x²/6), a = 1/γ
+    series_1 = 0.5 * (inv_gamma - 1.0)
+    series_2 = (inv_gamma - 1.0) * (inv_gamma - 2.0) / 6.0
+    for cx in range(lo_col, hi_col):
+        for cy in range(ncy):
+            cell = cx * ncy + cy
             for ki in range(cell_start[cell], cell_start[cell + 1]):
                 i = order[ki]
                 fluid_i = kind[i] == FLUID
@@ -282,24 +286,19 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                 xs_i = 0.0
                 ys_i = 0.0
                 mu_i = 0.0
-                # the forward half of the (2·reach + 1)² block: the rest of the own cell, the
-                # cells above in the own column, and every row of the columns to the right
-                for part in range(3 * reach + 2):
+                # the forward half of the (2·reach + 1)² block, in 1 + reach slices (cells are
+                # numbered column by column): the rest of the own cell with the cells above it
+                # in the own column, then the block's part of each column to the right
+                for part in range(reach + 1):
                     if part == 0:
-                        start, stop = ki + 1, cell_start[cell + 1]
-                    elif part <= reach:
-                        row = cy + part
-                        if row >= ncy:
-                            continue
-                        c_up = row * ncx + cx
-                        start, stop = cell_start[c_up], cell_start[c_up + 1]
+                        start = ki + 1
+                        stop = cell_start[cx * ncy + min(cy + reach, ncy - 1) + 1]
                     else:
-                        row = cy + part - 2 * reach - 1  # −reach … +reach
-                        if row < 0 or row >= ncy or cx + 1 >= ncx:
-                            continue
-                        c_lo = row * ncx + cx + 1
-                        c_hi = row * ncx + min(cx + reach, ncx - 1)
-                        start, stop = cell_start[c_lo], cell_start[c_hi + 1]
+                        col = cx + part
+                        if col >= ncx:
+                            break
+                        start = cell_start[col * ncy + max(cy - reach, 0)]
+                        stop = cell_start[col * ncy + min(cy + reach, ncy - 1) + 1]
                     for k in range(start, stop):
                         j = order[k]
                         fluid_j = kind[j] == FLUID
@@ -341,10 +340,15 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                             if diffusion != DIFFUSION_NONE:
                                 hydro = 0.0
                                 if diffusion == DIFFUSION_FOURTAKAS:
-                                    # ρ^H_ji for i; ρ^H_ij (argument of opposite sign) for j
+                                    # ρ^H_ji for i and ρ^H_ij (argument of opposite sign) for j:
+                                    # the series of hydrostatic_density_difference at ±x shares
+                                    # its odd and even parts
                                     arg = -rho0_over_b * (gx * dx + gy * dy)
-                                    hydro = hydrostatic_density_difference(arg, rho0, inv_gamma)
-                                    hydro_j = hydrostatic_density_difference(-arg, rho0, inv_gamma)
+                                    u = rho0 * inv_gamma * arg
+                                    odd = series_1 * arg
+                                    even = 1.0 + series_2 * arg * arg
+                                    hydro = u * (even + odd)
+                                    hydro_j = -u * (even - odd)
                                 else:
                                     hydro_j = 0.0
                                 dd = 2.0 * delta_c0 * hij * (-F * r2) * inv_r2eta
