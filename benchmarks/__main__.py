@@ -38,8 +38,9 @@ DUALSPHYSICS = {"wall": 40.5, "steps": 6320, "rate": 3.27e6}
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def measure(case: str, *, dx=None, steps=None, full=False, end=None, overrides=(), threads=None) -> dict:
-    cmd = [sys.executable, "-m", "benchmarks.measure", case]
+def measure(case: str, *, dx=None, steps=None, full=False, end=None, overrides=(), threads=None,
+            repeat=1) -> dict:
+    cmd = [sys.executable, "-m", "benchmarks.measure", case, "--repeat", str(repeat)]
     if dx is not None:
         cmd += ["--dx", repr(dx)]
     if full:
@@ -107,12 +108,12 @@ def main() -> None:
             show(f"PySPH 1.0b2 dam_break_2d (dx {dx}, {tf} s)", py)
             show(f"sloshsph, PySPH's tank and walls ({tf} s)", ours, f"{ours['rate'] / py['rate']:.2f}× PySPH")
 
-    # 3. scaling with N (fixed work per size: ~3·10⁷ particle-steps)
+    # 3. scaling with N (~2·10⁷ particle-steps per chunk, best of two chunks)
     sizes = [0.014, 0.01, 0.005, 0.0025] + ([] if args.quick else [0.00125, 0.0007])
     scaling = []
     for dx in sizes:
         n_est = 2.0 / dx ** 2 * 1.05
-        r = measure("benchmark-dam-break", dx=dx, steps=max(8, int(3e7 / n_est)), threads=t)
+        r = measure("benchmark-dam-break", dx=dx, steps=max(10, int(2e7 / n_est)), threads=t, repeat=2)
         scaling.append(r)
         show(f"scaling, dx = {dx * 1000:g} mm", r)
     cost = [1e9 / r["rate"] for r in scaling]
@@ -125,13 +126,13 @@ def main() -> None:
 
     # 4. parallel efficiency at 20 000 particles
     if t > 1:
-        one = measure("benchmark-dam-break", steps=400, threads=1)
-        many = measure("benchmark-dam-break", steps=400, threads=t)
+        one = measure("benchmark-dam-break", steps=300, threads=1, repeat=3)
+        many = measure("benchmark-dam-break", steps=300, threads=t, repeat=3)
         show("20 000 fluid particles, 1 thread", one)
         show(f"20 000 fluid particles, {t} threads", many, f"{many['rate'] / one['rate']:.2f}× 1 thread")
 
     # 5. what walls, probes and motion cost at equal particle count
-    base = measure("benchmark-dam-break", steps=400, threads=t, overrides=["probe=[]"])
+    base = measure("benchmark-dam-break", steps=300, threads=t, overrides=["probe=[]"], repeat=3)
     show("dam break, dynamic walls, no probes", base)
     variants = {
         "dam break, Coulomb walls + extrapolated p_w": ["probe=[]", "sph.boundary='coulomb'",
@@ -141,9 +142,9 @@ def main() -> None:
         "dam break, dynamic walls + probes": [],
     }
     for label, overrides in variants.items():
-        r = measure("benchmark-dam-break", steps=400, threads=t, overrides=overrides)
+        r = measure("benchmark-dam-break", steps=300, threads=t, overrides=overrides, repeat=3)
         show(label, r, f"{100 * (base['rate'] / r['rate'] - 1):+.1f} % cost")
-    kishev = measure("kishev-2006", dx=0.0019, steps=400, threads=t)
+    kishev = measure("kishev-2006", dx=0.0019, steps=300, threads=t, repeat=3)
     show("kishev-2006 sway + probes + forces", kishev, f"{100 * (base['rate'] / kishev['rate'] - 1):+.1f} % cost")
 
 

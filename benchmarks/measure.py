@@ -6,7 +6,8 @@ own:
 prints one JSON line: particles, steps, wall seconds (compile/load excluded), particle-steps/s,
 compile/load seconds, peak RSS [bytes] and Numba threads.  ``--full`` runs the case to its end
 time through :func:`sloshsph.simulation.run` (what ``sloshsph run`` does, outputs off);
-otherwise N steps of the bare engine are timed after three settling steps.
+otherwise N steps of the bare engine are timed after three settling steps (``--repeat R``:
+R chunks of N steps, the fastest kept).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ def _peak_rss() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
-def measure_steps(name: str, dx: float | None, steps: int, overrides: list[str]) -> dict:
+def measure_steps(name: str, dx: float | None, steps: int, overrides: list[str], repeat: int = 1) -> dict:
     from sloshsph.config import resolve_case
     from sloshsph.engine import Engine
     from sloshsph.integrators import INTEGRATORS
@@ -38,13 +39,15 @@ def measure_steps(name: str, dx: float | None, steps: int, overrides: list[str])
     t = 0.0
     for _ in range(3):
         t += integrator.step(t)
-    start = time.perf_counter()
-    for _ in range(steps):
-        t += integrator.step(t)
-    wall = time.perf_counter() - start
+    best = float("inf")
+    for _ in range(repeat):  # best of `repeat` equal chunks: the machine's noise is ±5 %
+        start = time.perf_counter()
+        for _ in range(steps):
+            t += integrator.step(t)
+        best = min(best, time.perf_counter() - start)
     n = engine.state.n
-    return {"case": name, "particles": n, "fluid": engine.state.n_fluid, "steps": steps, "wall": wall,
-            "rate": n * steps / wall, "compile": compile_s}
+    return {"case": name, "particles": n, "fluid": engine.state.n_fluid, "steps": steps, "wall": best,
+            "rate": n * steps / best, "compile": compile_s, "repeat": repeat}
 
 
 def measure_full(name: str, dx: float | None, overrides: list[str], end: float | None) -> dict:
@@ -68,11 +71,12 @@ def main() -> None:
     parser.add_argument("--full", action="store_true")
     parser.add_argument("--end", type=float, default=None)
     parser.add_argument("--set", action="append", default=[])
+    parser.add_argument("--repeat", type=int, default=1, help="time this many chunks of --steps, keep the best")
     args = parser.parse_args()
     if args.full:
         row = measure_full(args.case, args.dx, args.set, args.end)
     else:
-        row = measure_steps(args.case, args.dx, args.steps, args.set)
+        row = measure_steps(args.case, args.dx, args.steps, args.set, args.repeat)
     row.update(peak_rss=_peak_rss(), threads=numba.get_num_threads())
     print(json.dumps(row))
 

@@ -147,6 +147,11 @@ class Engine:
         self.grid = self._make_grid()
         self.steps_since_sort = 0
         self.place_walls(0.0, move_fluid=True)
+        if case.sph.sort_interval and case.sph.neighbors == "cell_list":
+            # start in cell order: particles are built row by row, the pair loop walks cells
+            # column by column
+            self.grid.build(self.state.x)
+            self.sort_by_cell()
         update_pressure(self.state.rho, self.state.p, self.c, self.rho0, self.b, self.gamma, self.c0)
 
     # ------------------------------------------------------------------------------------
