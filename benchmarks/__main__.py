@@ -144,8 +144,14 @@ def main() -> None:
     for label, overrides in variants.items():
         r = measure("benchmark-dam-break", steps=300, threads=t, overrides=overrides, repeat=3)
         show(label, r, f"{100 * (base['rate'] / r['rate'] - 1):+.1f} % cost")
-    kishev = measure("kishev-2006", dx=0.0019, steps=300, threads=t, repeat=3)
+    # the same SPH settings as the dam break (h = sqrt(2)·dx, no laminar term), so that the
+    # difference is the moving tank, its probes and forces and its Coulomb walls
+    same_sph = ["sph.h_factor=1.4142135623730951", "sph.laminar_viscosity=false"]
+    kishev = measure("kishev-2006", dx=0.0019, steps=300, threads=t, repeat=3, overrides=same_sph)
     show("kishev-2006 sway + probes + forces", kishev, f"{100 * (base['rate'] / kishev['rate'] - 1):+.1f} % cost")
+    kishev_defaults = measure("kishev-2006", dx=0.0019, steps=300, threads=t, repeat=3)
+    show("kishev-2006 with its defaults (h = 1.5·dx, ν)", kishev_defaults,
+         f"{100 * (base['rate'] / kishev_defaults['rate'] - 1):+.1f} % cost")
 
 
 if __name__ == "__main__":
