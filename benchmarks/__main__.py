@@ -13,7 +13,7 @@ ratio — and the derived figures:
   simulated time: the ratio of particle-steps/s;
 * scaling: cost per particle-step from ~10⁴ to ~4·10⁶ particles, and peak RSS per particle
   at ~10⁶ (each size in its own process, so each peak is its own);
-* parallel efficiency: the 20 000-particle case on 1 and on N threads;
+* parallel efficiency: the 20 000- and 80 000-particle cases on 1 and on N threads;
 * what moving tanks, probes and repulsive walls cost at equal particle count.
 
 particle-steps/s = (fluid + wall particles) × steps / wall seconds, compile/load excluded
@@ -124,12 +124,13 @@ def main() -> None:
     print(f"  peak RSS at {million['particles']} particles: {million['peak_rss'] / million['particles']:.0f} "
           "bytes per particle", flush=True)
 
-    # 4. parallel efficiency at 20 000 particles
+    # 4. parallel efficiency at 20 000 and 80 000 fluid particles
     if t > 1:
-        one = measure("benchmark-dam-break", steps=300, threads=1, repeat=3)
-        many = measure("benchmark-dam-break", steps=300, threads=t, repeat=3)
-        show("20 000 fluid particles, 1 thread", one)
-        show(f"20 000 fluid particles, {t} threads", many, f"{many['rate'] / one['rate']:.2f}× 1 thread")
+        for dx, steps, label in ((0.01, 300, "20 000"), (0.005, 80, "80 000")):
+            one = measure("benchmark-dam-break", dx=dx, steps=steps, threads=1, repeat=3)
+            many = measure("benchmark-dam-break", dx=dx, steps=steps, threads=t, repeat=3)
+            show(f"{label} fluid particles, 1 thread", one)
+            show(f"{label} fluid particles, {t} threads", many, f"{many['rate'] / one['rate']:.2f}× 1 thread")
 
     # 5. what walls, probes and motion cost at equal particle count
     base = measure("benchmark-dam-break", steps=300, threads=t, overrides=["probe=[]"], repeat=3)

@@ -413,6 +413,31 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                     mu_max[i] = mu_i
 
 
+@njit(cache=True)
+def _balance(cell_start, ncy, width, ncx, nstrips, colour, nthreads, bounds):
+    """Split the strips of one colour (colour, colour + 2, …) into ``nthreads`` runs of
+    consecutive strips holding about equal numbers of particles: ``bounds[t]:bounds[t+1]``
+    are thread t's strip numbers k (strip colour + 2k).  Cells are numbered column by column,
+    so a strip's particle count is the difference of two ``cell_start`` entries."""
+    count = (nstrips - colour + 1) // 2
+    total = 0
+    for k in range(count):
+        s = colour + 2 * k
+        total += cell_start[min((s + 1) * width, ncx) * ncy] - cell_start[s * width * ncy]
+    bounds[0] = 0
+    t = 1
+    acc = 0
+    for k in range(count):
+        s = colour + 2 * k
+        acc += cell_start[min((s + 1) * width, ncx) * ncy] - cell_start[s * width * ncy]
+        while t < nthreads and acc * nthreads >= t * total:
+            bounds[t] = k + 1
+            t += 1
+    while t <= nthreads:
+        bounds[t] = count
+        t += 1
+
+
 def compute_rates(x, v, v_visc, rho, p, c, m, h, kind,
                   cell_of, cell_start, order, ncx, ncy, reach,
                   kid, support, symmetrize_max,
@@ -431,8 +456,9 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind,
     same h (``uniform_h``; tested when not given), a constant 1/h.  Race-free in parallel by
     colouring: the grid's cell columns are cut into strips ``reach`` columns wide; a pair found
     from strip s touches only strips s and s + 1, so all even strips run at once, then all odd
-    strips.  Each thread takes every T-th strip of a colour (T threads), which balances fluid
-    that fills only part of the tank.  ``acc`` includes gravity for fluid particles; wall
+    strips.  Each thread takes a run of consecutive strips of a colour holding ~1/T of its
+    particles (T threads; see :func:`_balance`), which balances fluid that fills only part of
+    the tank.  ``acc`` includes gravity for fluid particles; wall
     particles get zero acceleration.
     """
     if work is None:
@@ -468,9 +494,12 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy
     support2 = support * support
     width = max(reach, 1)
     nstrips = (ncx + width - 1) // width
+    bounds = np.empty(nthreads + 1, np.int64)
     for colour in range(2):
+        _balance(cell_start, ncy, width, ncx, nstrips, colour, nthreads, bounds)
         for t in prange(nthreads):
-            for s in range(colour + 2 * t, nstrips, 2 * nthreads):
+            for k in range(bounds[t], bounds[t + 1]):
+                s = colour + 2 * k
                 _strip_pairs(s * width, min((s + 1) * width, ncx), x, v, v_visc, rho, c, m, h, kind, P, V,
                              cell_start, order, ncx, ncy, reach,
                              kid, support2, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,

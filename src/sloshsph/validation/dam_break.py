@@ -110,9 +110,14 @@ def buchner(ctx) -> Outcome:
     T_ref, P_ref = buchner_pressure()
     T = result.probes["time"] * scale_t
     P = moving_average(result.probes["p_wall"], 10) / rgh  # 10 ms average, as for Lobovsky
-    arrive_ref = T_ref[np.argmax(P_ref > 0.25)]
-    arrive = T[np.argmax(P > 0.25)]
-    contact_ref, contact = T_ref[np.argmax(P_ref > 0.1)], T[np.argmax(P > 0.1)]
+    # no wave can reach the far wall before the Ritter (1892) front, 2·sqrt(gH), has covered
+    # the 3.366H between the column and the wall: t·sqrt(g/H) = 1.683; earlier excursions of
+    # the digitised record are sensor noise
+    ritter = (5.366 - 2.0) / 2.0
+    ok_ref, ok = T_ref > ritter, T > ritter
+    arrive_ref = T_ref[ok_ref][np.argmax(P_ref[ok_ref] > 0.25)]
+    arrive = T[ok][np.argmax(P[ok] > 0.25)]
+    contact_ref, contact = T_ref[ok_ref][np.argmax(P_ref[ok_ref] > 0.1)], T[ok][np.argmax(P[ok] > 0.1)]
     plateau_ref = float(P_ref[(T_ref > 3.0) & (T_ref < 5.0)].mean())
     plateau = float(P[(T > 3.0) & (T < 5.0)].mean())
     second_ref = T_ref[(T_ref > 5.0) & (T_ref < 6.5)][np.argmax(P_ref[(T_ref > 5.0) & (T_ref < 6.5)])]
@@ -144,4 +149,7 @@ def buchner(ctx) -> Outcome:
                    figure="figures/dam-break-buchner.png",
                    notes=["The record is non-dimensional; the case runs at H = 0.3 m (Froude scaling). "
                           "The digitised curve oscillates around zero before the wave arrives "
-                          "(sensor noise): the arrival is judged where it first exceeds 0.25ρgH."])
+                          "(sensor noise): arrival and contact are searched after the Ritter front could "
+                          "reach the wall (t·sqrt(g/H) = 1.68).  The simulated wave reaches 0.2H late and its "
+                          "load builds up where the measured one jumps; at 15 mm (Lobovsky sensor 2, same "
+                          "geometry) the arrival is within the experimental band."])
