@@ -21,8 +21,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .boundaries.coulomb import coulomb_factor
-from .boundaries.lennard_jones import lennard_jones_factor
+from .boundaries.repulsion import repulsion_factor
 from .kernels import kernel_w_dw, pair_smoothing_length
 from .neighbors import point_cell, row_slice
 from .physics.momentum import artificial_viscosity, laminar_viscosity, pressure_term
@@ -202,12 +201,7 @@ def wall_forces(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order,
                     lam = laminar_viscosity(m[i], rho[j], rho[i], nu, dx * gx + dy * gy, r2, eta2)
                     fx -= m[j] * lam * (v[j, 0] - v_visc[i, 0])
                     fy -= m[j] * lam * (v[j, 1] - v_visc[i, 1])
-                if wall_mode == 0:
-                    s = coulomb_factor(r, wall_r0, wall_strength)
-                elif wall_mode == 1:
-                    s = lennard_jones_factor(r, wall_r0, wall_strength, lj_p1, lj_p2)
-                else:
-                    s = 0.0
+                s = repulsion_factor(wall_mode, r, wall_r0, wall_strength, lj_p1, lj_p2)
                 fx -= m[j] * s * dx
                 fy -= m[j] * s * dy
         out[i, 0] = fx

@@ -24,11 +24,8 @@ import math
 import numpy as np
 from numba import get_num_threads, njit, prange
 
-from ..boundaries.coulomb import MODE as COULOMB
-from ..boundaries.coulomb import coulomb_factor
 from ..boundaries.dynamic import MODE as DYNAMIC
-from ..boundaries.lennard_jones import MODE as LENNARD_JONES
-from ..boundaries.lennard_jones import lennard_jones_factor
+from ..boundaries.repulsion import repulsion_factor
 from ..kernels import kernel_w_dw, kernel_w_dw_inv, kernel_w_f_inv, pair_smoothing_length
 from ..neighbors import row_slice
 from .continuity import continuity_term, density_diffusion_term, hydrostatic_density_difference
@@ -139,12 +136,8 @@ def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
                                                                    rho0, inv_gamma)
                         dri += density_diffusion_term(rhoi, rhoj, mj, r, r2, dwdr, eta2, hij, c0,
                                                       delta, hydro)
-                elif wall_mode == COULOMB:
-                    s = coulomb_factor(r, wall_r0, wall_strength)
-                    ax += s * dx
-                    ay += s * dy
-                elif wall_mode == LENNARD_JONES:
-                    s = lennard_jones_factor(r, wall_r0, wall_strength, lj_p1, lj_p2)
+                else:
+                    s = repulsion_factor(wall_mode, r, wall_r0, wall_strength, lj_p1, lj_p2)
                     ax += s * dx
                     ay += s * dy
         if fluid_i:
@@ -241,12 +234,8 @@ def _one_side(partner, fb, rhob, Pb, vbx, vby, sx, sy, dvx, dvy, F, w, r, r2, in
                 hydro = hydrostatic_density_difference(-rho0_over_b * (gx * sx + gy * sy), rho0, inv_gamma)
             # Molteni & Colagrossi (2009): 2δhc0·V_a·[(ρ_a − ρ_b) − ρ^H_ab]·(−r·dW/dr)/(r² + η²)
             dr += 2.0 * delta_c0 * hij * Va * ((rhoa - rhob) - hydro) * (-F * r2) * inv_r2eta
-    elif wall_mode == COULOMB:
-        f = coulomb_factor(r, wall_r0, wall_strength)
-        ax += f * sx
-        ay += f * sy
-    elif wall_mode == LENNARD_JONES:
-        f = lennard_jones_factor(r, wall_r0, wall_strength, lj_p1, lj_p2)
+    else:
+        f = repulsion_factor(wall_mode, r, wall_r0, wall_strength, lj_p1, lj_p2)
         ax += f * sx
         ay += f * sy
     return ax, ay, dr, xsx, xsy

@@ -43,7 +43,7 @@ def cavity(ctx) -> Outcome:
     b.plot(pos, w, "C0o-", label="sloshsph")
     finish(a, "u/U on x = L/2", "y/L")
     finish(b, "x/L", "v/U on y = L/2")
-    save_figure(fig, ctx, "cavity")
+    figure = save_figure(fig, ctx, "cavity")
     return Outcome("cavity", "Lid-driven cavity, 1 mm, Re = 1 (the thesis' micro-cavity)",
                    "Jurjević (1999) Int. J. Numer. Meth. Fluids 31:601 (FE and experiment, digitised by DuMux)",
                    f"{round(case.tank.width / dx)} × {round(case.tank.width / dx)} particles, t = 0.4 s",
@@ -51,4 +51,4 @@ def cavity(ctx) -> Outcome:
                     Check("max |v − v_FE|/U, horizontal centre line", ew, 0.0, "-", f"< {bound}", ew < bound),
                     Check("leaked particles", result.summary["leaked_particles"], 0, "", "= 0",
                           result.summary["leaked_particles"] == 0)],
-                   figure="figures/cavity.png")
+                   figure=figure)

@@ -86,10 +86,10 @@ def convergence(ctx) -> Outcome:
     ax.set_ylabel("error [%]")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
-    save_figure(fig, ctx, "convergence")
+    figure = save_figure(fig, ctx, "convergence")
     return Outcome("convergence", "Convergence with dx: dam-break front, sloshing period, SPHERIC first peak",
                    "Koshizuka & Oka (1996); ω1 of linear theory; SPHERIC 10 repeats",
-                   "three resolutions, dx halved (two with --quick)", checks, figure="figures/convergence.png",
+                   "three resolutions, dx halved (two with --quick)", checks, figure=figure,
                    table="\n".join(lines),
                    notes=["Resolution from which on the result stays within the scatter — " + "; ".join(within) + ".",
                           "Observed order: log2 of the ratio of successive errors; a negative order means the "

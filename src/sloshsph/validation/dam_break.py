@@ -31,7 +31,7 @@ def koshizuka(ctx) -> Outcome:
     ax.set_xlim(0, 3.2)
     ax.set_ylim(1, 4.2)
     finish(ax, "t·sqrt(2g/L)", "Z/L")
-    save_figure(fig, ctx, "dam-break-koshizuka")
+    figure = save_figure(fig, ctx, "dam-break-koshizuka")
     bound = 0.15 if not ctx.quick else 0.2
     return Outcome(
         "dam-break-koshizuka", "Dam-break surge front, column L × 2L, L = 0.146 m",
@@ -42,7 +42,7 @@ def koshizuka(ctx) -> Outcome:
          Check("front lead at T ≈ 2.3", 100 * float(err[-1]), 0.0, "%", "reported", None),
          Check("leaked particles", result.summary["leaked_particles"], 0, "", "= 0",
                result.summary["leaked_particles"] == 0)],
-        figure="figures/dam-break-koshizuka.png",
+        figure=figure,
         notes=["SPH runs ahead of this experiment, as the published SPH and MPS results of the "
                "case do: the gate of the experiment took a finite time to open."])
 
@@ -92,11 +92,11 @@ def lobovsky(ctx) -> Outcome:
     ax.set_xlim(0.35, 0.6)
     ax.set_ylim(-1000, max(2.0 * high_s.max(), 1.2 * peak))
     finish(ax, "time [s]", "pressure at sensor 2 [Pa]")
-    save_figure(fig, ctx, "dam-break-lobovsky")
+    figure = save_figure(fig, ctx, "dam-break-lobovsky")
     return Outcome("dam-break-lobovsky", "Dam break H = 0.3 m, downstream-wall pressure (sensor 2, 15 mm)",
                    "Lobovsky et al. (2014) J. Fluids Struct. 48:407, ~100 repeats (percentiles)",
                    f"dx = {dx * 1000:g} mm ({result.summary['particles_fluid']} fluid particles)", checks,
-                   figure="figures/dam-break-lobovsky.png",
+                   figure=figure,
                    notes=["Sensors 1, 3, 4 are single digitised mean curves: their ratios are reported, "
                           "not judged."])
 
@@ -142,11 +142,11 @@ def buchner(ctx) -> Outcome:
     ax.set_xlim(0, 7.5)
     ax.set_ylim(-0.3, 1.5)
     finish(ax, "t·sqrt(g/H)", "p / (ρgH) at 0.2H")
-    save_figure(fig, ctx, "dam-break-buchner")
+    figure = save_figure(fig, ctx, "dam-break-buchner")
     return Outcome("dam-break-buchner", "Dam break, column 2H × H, far-wall pressure at 0.2H",
                    "Buchner (2002) PhD thesis TU Delft (digitised by the PySPH developers, ±3 %)",
                    f"dx = H/{round(H / dx)} ({result.summary['particles_fluid']} fluid particles)", checks,
-                   figure="figures/dam-break-buchner.png",
+                   figure=figure,
                    notes=["The record is non-dimensional; the case runs at H = 0.3 m (Froude scaling). "
                           "The digitised curve oscillates around zero before the wave arrives "
                           "(sensor noise): arrival and contact are searched after the Ritter front could "

@@ -77,10 +77,10 @@ def linear_sloshing(ctx) -> Outcome:
     axes[2].set_xlabel("time [s]")
     axes[2].legend(fontsize=8)
     axes[2].grid(alpha=0.3)
-    save_figure(fig, ctx, "linear-sloshing")
+    figure = save_figure(fig, ctx, "linear-sloshing")
     return Outcome("linear-sloshing", "Rectangular tank L = 0.5 m, h = 0.2 m: free decay of modes 1, 2; forced sway",
                    "ω_n² = g k_n tanh(k_n h) (Faltinsen & Timokha 2009); steady forced response (Faltinsen 1978)",
-                   f"dx = {dx * 1000:g} mm", checks, figure="figures/linear-sloshing.png",
+                   f"dx = {dx * 1000:g} mm", checks, figure=figure,
                    notes=["Each mode starts flat with its linear velocity field (a clean single-mode start)."])
 
 
@@ -109,11 +109,11 @@ def spheric10(ctx) -> Outcome:
         ax.errorbar(a["time"] - 0.1, a["exp_mean"], yerr=2 * a["exp_std"], fmt="s", color="k", capsize=4,
                     label="experiment mean ± 2σ (drawn 0.1 s early)" if a["impact"] == 1 else None)
     finish(ax, "time [s]", "sensor 1 pressure [Pa]")
-    save_figure(fig, ctx, "spheric-10")
+    figure = save_figure(fig, ctx, "spheric-10")
     return Outcome("spheric-10", "SPHERIC benchmark 10: lateral water impact, 93 mm fill, measured roll",
                    "Souto-Iglesias & Botia-Vera, SPHERIC Test 10: first four peaks over ~100 repeats",
                    f"dx = {dx * 1000:g} mm ({result.summary['particles_fluid']} fluid particles)", checks,
-                   figure="figures/spheric-10.png",
+                   figure=figure,
                    notes=["Experimental peak times are not in the shipped statistics: timing is judged by "
                           "the spacing of the impacts."])
 
@@ -148,10 +148,10 @@ def kishev_baffles(ctx) -> Outcome:
     for name, (t, p) in series.items():
         ax.plot(t, p, lw=0.8, label=f"{name}: peak {peaks[name]:.0f} Pa")
     finish(ax, "time [s]", "left wall, 20 mm [Pa]")
-    save_figure(fig, ctx, "kishev-baffles")
+    figure = save_figure(fig, ctx, "kishev-baffles")
     return Outcome("kishev-baffles", "Kishev et al. (2006) tank with the thesis' baffles: peak left-wall pressure",
                    "the thesis, Tables 5–6 (field-maximum pressures; ours: left wall at 20 mm, after t = 1 s)",
-                   f"dx = {dx * 1000:g} mm", checks, figure="figures/kishev-baffles.png",
+                   f"dx = {dx * 1000:g} mm", checks, figure=figure,
                    notes=["The thesis' numbers are whole-field maxima of one snapshot, ours a wall transducer: "
                           "the reductions, not the pressures, are compared."])
 
@@ -217,12 +217,12 @@ def bouscasse(ctx) -> Outcome:
     if not ctx.quick:
         ax.set_xlim(8.0, 11.1)
     finish(ax, "t / T", "η at 0.05 m from the left wall [mm]")
-    save_figure(fig, ctx, "bouscasse-2013")
+    figure = save_figure(fig, ctx, "bouscasse-2013")
     return Outcome("bouscasse-2013", "Shallow-water sway: L = 1 m, h = 0.03 m, A = 0.07 m, ω = 1.231 ω1",
                    "Bouscasse et al. (2013) Int. J. Nonlin. Sci. Num. 14:123, series 5 (digitised by the PySPH "
                    "developers, ±3 %)", f"dx = {dx * 1000:g} mm, h/dx = {h / dx:.0f} "
                    f"({result.summary['particles_fluid']} fluid particles)", checks,
-                   figure="figures/bouscasse-2013.png",
+                   figure=figure,
                    notes=["The bores are judged per excitation period: arrival where η first rises through "
                           "25 mm (above the single-particle splashes ahead of the bore), crest the highest η in that period."])
 
@@ -300,11 +300,11 @@ def bredmose(ctx) -> Outcome:
     finish(axes[0], "", "surface 5 cm from the wall [mm]")
     finish(axes[1], "", "right wall, 25 mm: p/ρgh")
     finish(axes[2], "time [s]", "left wall, 25 mm: p/ρgh")
-    save_figure(fig, ctx, "bredmose-h10")
+    figure = save_figure(fig, ctx, "bredmose-h10")
     return Outcome("bredmose-h10", "Bredmose et al. (2003) H10: impact times after the stroke",
                    "Bredmose et al. (2003) J. Fluid Mech. 490:217 (experiment: 6.52 s right, 7.52 s left); "
                    "the thesis, section 5.4 (its SPH: 7.01 s, 8.15 s)", f"dx = {dx * 1000:g} mm", checks,
-                   figure="figures/bredmose-h10.png",
+                   figure=figure,
                    notes=["The stroke's rate is not published: 12/s makes the stroke take ~0.3 s as in the "
                           "thesis' Fig. 29; 8/s and 16/s show how much the impact times depend on it.",
                           "Impacts are timed by the run-up: the highest surface at the gauges 5 cm from each "
