@@ -74,6 +74,52 @@ def _symplectic_density(rho, rho_from, drho, h, h_from, dt, kind, dynamic_walls,
                 rho[i] = max(new, rho0)
 
 
+@njit(cache=True, fastmath=True, parallel=True)
+def _leapfrog_predict(v, rho, h, v_half, rho_half, h_half, acc, drho, half, kind, dynamic_walls,
+                      rho0, variable_h):
+    """Keep the half-step values (v, ρ, h → *_half) and predict those at t^n from them:
+    v = v_half + half·a, ρ likewise — one pass over the particles instead of five."""
+    for i in prange(rho.size):
+        vx, vy, r = v[i, 0], v[i, 1], rho[i]
+        v_half[i, 0] = vx
+        v_half[i, 1] = vy
+        rho_half[i] = r
+        if kind[i] == FLUID:
+            v[i, 0] = vx + half * acc[i, 0]
+            v[i, 1] = vy + half * acc[i, 1]
+            rho[i] = r + half * drho[i]
+            if variable_h:
+                h_half[i] = h[i]
+                h[i] = h_half[i] * (1.0 - half * drho[i] / (2.0 * r))
+        else:
+            if variable_h:
+                h_half[i] = h[i]
+            if dynamic_walls:
+                rho[i] = max(r + half * drho[i], rho0)
+
+
+@njit(cache=True, fastmath=True, parallel=True)
+def _leapfrog_finish(x, v, rho, h, v_from, rho_from, h_from, acc, drho, dx_xsph, kick, dt, kind,
+                     dynamic_walls, rho0, variable_h):
+    """Kick and drift in one pass: v = v_from + kick·a, ρ = ρ_from + kick·ρ̇ (h likewise),
+    x += dt·(v + δx_XSPH) for fluid; dynamic walls' density clamped ≥ ρ0.  ``*_from`` may be
+    the arrays being updated (first step): each element is read before it is written."""
+    for i in prange(rho.size):
+        if kind[i] == FLUID:
+            r = rho_from[i]
+            vx = v_from[i, 0] + kick * acc[i, 0]
+            vy = v_from[i, 1] + kick * acc[i, 1]
+            v[i, 0] = vx
+            v[i, 1] = vy
+            if variable_h:
+                h[i] = h_from[i] * (1.0 - kick * drho[i] / (2.0 * r))
+            rho[i] = r + kick * drho[i]
+            x[i, 0] += dt * (vx + dx_xsph[i, 0])
+            x[i, 1] += dt * (vy + dx_xsph[i, 1])
+        elif dynamic_walls:
+            rho[i] = max(rho_from[i] + kick * drho[i], rho0)
+
+
 class Leapfrog:
     """Leap-frog of Liu & Liu (2003); see the module docstring."""
 
@@ -96,13 +142,8 @@ class Leapfrog:
         dyn, rho0, var_h = e.boundary.dynamic_density, e.rho0, e.case.sph.variable_h
         if self.started:
             # s.v, s.rho hold the half-step values: keep them, predict the values at t^n
-            self.v_half[:] = s.v
-            self.rho_half[:] = s.rho
-            if self.variable_h:
-                self.h_half[:] = s.h
-            _kick(s.v, self.v_half, e.acc, 0.5 * self.dt_prev, s.kind)
-            _advance_density(s.rho, self.rho_half, e.drho, s.h, self.h_half, 0.5 * self.dt_prev,
-                             s.kind, dyn, rho0, var_h)
+            _leapfrog_predict(s.v, s.rho, s.h, self.v_half, self.rho_half, self.h_half, e.acc, e.drho,
+                              0.5 * self.dt_prev, s.kind, dyn, rho0, var_h)
         e.place_walls(t)
         e.evaluate()
         s = e.state  # evaluate may have re-sorted the arrays
@@ -112,10 +153,9 @@ class Leapfrog:
             v_from, rho_from, h_from = self.v_half, self.rho_half, self.h_half
         else:
             kick = 0.5 * dt
-            v_from, rho_from, h_from = s.v.copy(), s.rho.copy(), (s.h.copy() if self.variable_h else s.h)
-        _kick(s.v, v_from, e.acc, kick, s.kind)
-        _advance_density(s.rho, rho_from, e.drho, s.h, h_from, kick, s.kind, dyn, rho0, var_h)
-        _drift(s.x, s.x, s.v, e.dx_xsph, dt, s.kind)
+            v_from, rho_from, h_from = s.v, s.rho, s.h
+        _leapfrog_finish(s.x, s.v, s.rho, s.h, v_from, rho_from, h_from, e.acc, e.drho, e.dx_xsph,
+                         kick, dt, s.kind, dyn, rho0, var_h)
         self.dt_prev = dt
         self.started = True
         return dt

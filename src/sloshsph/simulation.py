@@ -25,7 +25,8 @@ import numpy as np
 from . import __version__
 from .config import Case, case_to_toml
 from .engine import Engine
-from .integrators import INTEGRATORS, _advance_density, _drift, _kick, _symplectic_density
+from .integrators import (INTEGRATORS, _advance_density, _drift, _kick, _leapfrog_finish,
+                          _leapfrog_predict, _symplectic_density)
 from .io import SnapshotWriter, atomic_write_text, read_snapshots, write_json, write_probes_csv
 from .probes import ForceSet, ProbeSet, impacts
 from .state import FLUID
@@ -96,6 +97,13 @@ def _warm_up(engine: Engine, probes: ProbeSet) -> float:
     _drift(s.x, s.x, s.v, engine.dx_xsph, 0.0, s.kind)
     _advance_density(s.rho, s.rho, engine.drho, s.h, s.h, 0.0, s.kind,
                      engine.boundary.dynamic_density, engine.rho0, False)
+    if isinstance(engine.integrator, INTEGRATORS["leapfrog"]):
+        lf = engine.integrator
+        dyn = engine.boundary.dynamic_density
+        _leapfrog_predict(s.v, s.rho, s.h, lf.v_half, lf.rho_half, lf.h_half, engine.acc, engine.drho,
+                          0.0, s.kind, dyn, engine.rho0, False)
+        _leapfrog_finish(s.x, s.v, s.rho, s.h, s.v, s.rho, s.h, engine.acc, engine.drho,
+                         engine.dx_xsph, 0.0, 0.0, s.kind, dyn, engine.rho0, False)
     if isinstance(engine.integrator, INTEGRATORS["symplectic"]):
         _symplectic_density(s.rho, s.rho, np.zeros_like(s.rho), s.h, s.h, 0.0, s.kind,
                             engine.boundary.dynamic_density, engine.rho0, False)
