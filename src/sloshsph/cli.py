@@ -1,4 +1,4 @@
-"""Command line: ``sloshsph cases | run | show-config``.
+"""Command line: ``sloshsph cases | run | show-config | compare | validate | sweep``.
 
 Exit status: 0 success, 1 the simulation failed (blow-up; outputs so far are kept), 2 bad
 input (the message names the key), 130 interrupted.
@@ -12,6 +12,7 @@ from typing import List, Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from .config import CaseError, builtin_case_names, case_to_toml, load_case_dict, resolve_case
@@ -25,7 +26,7 @@ SET_HELP = "Override a case key, e.g. --set sph.boundary=lennard_jones (repeatab
 
 
 def _fail(message: str, code: int = 2) -> None:
-    console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    console.print(f"[bold red]error:[/] {escape(message)}", highlight=False, soft_wrap=True)
     raise typer.Exit(code)
 
 
@@ -75,7 +76,7 @@ def run_command(case: str = typer.Argument(..., help="built-in case name or TOML
     try:
         result = run(resolved, out, progress=not quiet and resolved.output.progress, console=console)
     except RunFailed as err:
-        console.print(f"[bold red]run failed:[/] {err}", highlight=False, soft_wrap=True)
+        console.print(f"[bold red]run failed:[/] {escape(str(err))}", highlight=False, soft_wrap=True)
         console.print(f"outputs written so far are in {out}/", highlight=False)
         raise typer.Exit(1)
     except CaseError as err:
@@ -151,6 +152,80 @@ def validate_command(cases: Optional[List[str]] = typer.Argument(None, help="val
     if failed:
         console.print(f"[bold red]checks failed in:[/] {', '.join(failed)}", highlight=False)
         raise typer.Exit(1)
+
+
+@app.command("sweep")
+def sweep_command(study: str = typer.Argument(None, help="built-in study name or study TOML file"),
+                  output: Path = typer.Option(None, "-o", "--output", help="study folder (default out/<study>)"),
+                  scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                                          help="address of a running Dask scheduler, e.g. tcp://host:8786"),
+                  workers: Optional[int] = typer.Option(None, "--workers", min=1,
+                                                        help="local cluster: worker processes (default: one per core)"),
+                  threads: Optional[int] = typer.Option(None, "--threads-per-run", min=1,
+                                                        help="Numba threads per run (default: cores / runs at once on each machine)"),
+                  resume: bool = typer.Option(False, "--resume", help="skip the runs already complete in the folder"),
+                  serial: bool = typer.Option(False, "--serial", help="one run after another in this process (no Dask)"),
+                  quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
+                  list_: bool = typer.Option(False, "--list", help="list the built-in studies")) -> None:
+    """Run a parameter study (grid or zipped lists of case keys) on all cores or a Dask cluster."""
+    from .sweep import StudyError, builtin_study_names, load_study, run_study
+
+    if list_:
+        for name in builtin_study_names():
+            out_console.print(name)
+        return
+    if study is None:
+        _fail("sweep: give a study file or a built-in study (sloshsph sweep --list)")
+    if scheduler and serial:
+        _fail("--serial and --scheduler exclude each other")
+    try:
+        spec = load_study(study)
+    except (StudyError, CaseError) as err:
+        _fail(str(err))
+    out = output if output is not None else Path("out") / spec.name
+    where = "this process" if serial else (scheduler or f"a local Dask cluster ({workers or 'one worker per core'})")
+    console.print(f"[bold]{spec.name}[/]: {len(spec.runs)} runs of {spec.base} on {where}", highlight=False)
+    try:
+        outcome = run_study(spec, out, scheduler=scheduler, workers=workers, threads=threads, resume=resume,
+                            serial=serial, progress=not quiet, console=console)
+    except (StudyError, CaseError) as err:
+        _fail(str(err))
+    _print_study(spec, outcome)
+    if outcome.interrupted:
+        left = len(spec.runs) - len(outcome.rows)
+        console.print(f"[bold yellow]interrupted:[/] {len(outcome.rows)} of {len(spec.runs)} runs complete, "
+                      f"{left} left; continue with: sloshsph sweep {study} -o {out} --resume", highlight=False)
+        raise typer.Exit(130)
+    if outcome.failed:
+        console.print(f"[bold red]{len(outcome.failed)} run(s) failed:[/] {', '.join(outcome.failed)} "
+                      f"(errors in {out / 'results.csv'})", highlight=False)
+        raise typer.Exit(1)
+
+
+def _print_study(spec, outcome) -> None:
+    from .sweep import _label
+
+    def _short(value) -> str:
+        return "—" if value is None or value != value else f"{value:.4g}"
+
+    table = Table(show_header=True, header_style="bold")
+    shown = spec.metrics[:6]
+    table.add_column("run", no_wrap=True)
+    for col in (*spec.keys, *shown):
+        table.add_column(col, overflow="fold", max_width=28)
+    table.add_column("status", no_wrap=True)
+    for run in spec.runs:
+        row = outcome.rows.get(run.name)
+        if row is None:
+            continue
+        table.add_row(run.name, *(escape(_label(run.params[k])) for k in spec.keys),
+                      *(_short(row["metrics"].get(m, float("nan"))) for m in shown),
+                      row["status"] if row["status"] == "completed" else f"[red]{row['status']}[/]")
+    out_console.print(table)
+    done = len(outcome.ran)
+    note = f", {len(outcome.skipped)} already complete" if outcome.skipped else ""
+    console.print(f"{done} run(s) in {outcome.wall_seconds:.1f} s{note}; results: {outcome.out / 'results.csv'}"
+                  + "".join(f"  figure: {f}" for f in outcome.figures), highlight=False)
 
 
 def _print_summary(summary: dict, out: Path) -> None:

@@ -130,3 +130,145 @@ def plot_comparison(path: Path, runs: list, probe: str, peaks: dict) -> None:
     ax.set_title(f"pressure at {probe}: effect of the baffle", fontsize=11)
     fig.savefig(path, dpi=130)
     plt.close(fig)
+
+
+# --------------------------------------------------------------------------------------------
+# parameter studies (sloshsph sweep)
+STUDY_UNITS = {"peak": "Pa", "impulse": "Pa·s", "max_elevation": "m", "max_force": "N/m",
+               "wall_seconds": "s", "leaked_particles": "", "spilled_particles": "", "steps": "",
+               "particles": ""}
+
+
+def _metric_label(column: str) -> str:
+    unit = STUDY_UNITS.get(column.split(".", 1)[0], "")
+    return f"{column} [{unit}]" if unit else column
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def plot_study(out: Path, study, rows: dict) -> list[Path]:
+    """``study.png``: metric vs parameter (one varied dimension, numeric), a heat map per
+    metric (two grid keys; with a fill depth and ``motion.period`` the linear natural period
+    T1(h) is drawn on it), or a bar chart with reductions in percent against the first run
+    (variants that are not numbers, e.g. baffles).  Failed runs are left out."""
+    done = [run for run in study.runs if rows.get(run.name, {}).get("status") == "completed"]
+    metrics = [m for m in study.metrics if m not in ("steps", "particles")]
+    if not done or not metrics:
+        return []
+    values = {run.name: rows[run.name]["metrics"] for run in done}
+    path = out / "study.png"
+    numeric = [k for k in study.keys if all(_is_number(run.params[k]) for run in study.runs)]
+    if len(study.grid) == 2 and not study.zipped and len(numeric) == 2:
+        _heat_maps(path, study, done, values, metrics)
+    elif (len(study.grid) + (1 if study.zipped else 0)) == 1 and numeric:
+        _lines(path, study, done, values, metrics, numeric[0])
+    elif len(study.grid) + (1 if study.zipped else 0) == 1:
+        _bars(path, study, done, values, metrics)
+    else:
+        return []
+    return [path]
+
+
+def _panels(count: int, width: float = 4.2, height: float = 3.2):
+    ncol = min(3, count)
+    nrow = int(np.ceil(count / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(width * ncol, height * nrow), squeeze=False)
+    for ax in axes.flat[count:]:
+        ax.set_visible(False)
+    return fig, list(axes.flat[:count])
+
+
+def _lines(path, study, done, values, metrics, key) -> None:
+    fig, axes = _panels(len(metrics))
+    xs = np.array([run.params[key] for run in done], float)
+    order = np.argsort(xs, kind="stable")
+    for ax, metric in zip(axes, metrics):
+        ys = np.array([values[run.name].get(metric, np.nan) for run in done], float)
+        ax.plot(xs[order], ys[order], "o-", color="tab:blue")
+        ax.set_xlabel(key)
+        ax.set_ylabel(_metric_label(metric))
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"{study.name}: {len(done)} runs of {study.base}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _bars(path, study, done, values, metrics) -> None:
+    """One bar per run; above each after the first its reduction 100·(1 − v/v_first) %."""
+    text_keys = [k for k in study.keys if all(isinstance(run.params[k], str) for run in study.runs)]
+
+    def label(run):
+        if text_keys:
+            return str(run.params[text_keys[0]])
+        return run.name
+
+    names = [label(run) for run in done]
+    fig, axes = _panels(len(metrics), width=max(4.2, 0.9 * len(done) + 1.5), height=3.6)
+    for ax, metric in zip(axes, metrics):
+        ys = np.array([values[run.name].get(metric, np.nan) for run in done], float)
+        bars = ax.bar(range(len(done)), np.nan_to_num(ys), color="tab:blue")
+        bars[0].set_color("tab:gray")
+        ref = ys[0]
+        top = np.nanmax(ys) if np.any(np.isfinite(ys)) else 1.0
+        for k in range(1, len(done)):
+            if np.isfinite(ys[k]) and np.isfinite(ref) and ref != 0:
+                ax.text(k, ys[k] + 0.02 * top, f"{100 * (ys[k] / ref - 1):+.0f} %", ha="center",
+                        va="bottom", fontsize=8)
+        ax.set_xticks(range(len(done)), names, rotation=20, ha="right", fontsize=8)
+        ax.set_ylabel(_metric_label(metric))
+        ax.set_ylim(0, 1.15 * top if top > 0 else 1)
+        ax.grid(axis="y", alpha=0.3)
+    fig.suptitle(f"{study.name}: change against {names[0]!r} (grey)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _heat_maps(path, study, done, values, metrics) -> None:
+    from .analytic import natural_frequency
+
+    kx, ky = list(study.grid)
+    # the period on the horizontal axis when one is there (the resonance map's convention)
+    if "period" in ky and "period" not in kx:
+        kx, ky = ky, kx
+    xs, ys = sorted(set(study.grid[kx])), sorted(set(study.grid[ky]))
+    fig, axes = _panels(len(metrics), width=4.6, height=3.8)
+    depth_key = next((k for k in (kx, ky) if k.startswith("fill.") and k.endswith(".depth")), None)
+    period_key = next((k for k in (kx, ky) if k == "motion.period"), None)
+    for ax, metric in zip(axes, metrics):
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for run in done:
+            grid[ys.index(run.params[ky]), xs.index(run.params[kx])] = values[run.name].get(metric, np.nan)
+        image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis",
+                          extent=(-0.5, len(xs) - 0.5, -0.5, len(ys) - 0.5))
+        fig.colorbar(image, ax=ax, label=_metric_label(metric))
+        ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs], fontsize=8)
+        ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys], fontsize=8)
+        ax.set_xlabel(kx)
+        ax.set_ylabel(ky)
+        if depth_key and period_key and len(xs) > 1 and len(ys) > 1:
+            # linear first-mode period T1 = 2π/ω1, ω1² = g·k1·tanh(k1·h), k1 = π/L
+            # (Faltinsen & Timokha 2009), drawn in the axes' index coordinates
+            base = study.runs[0]
+            width = float(_case_width(study, base))
+            depths = np.linspace(min(study.grid[depth_key]), max(study.grid[depth_key]), 100)
+            periods = np.array([2 * np.pi / natural_frequency(width, d) for d in depths])
+            dvals, pvals = (ys, xs) if depth_key == ky else (xs, ys)
+            di = np.interp(depths, dvals, np.arange(len(dvals)))
+            pi = np.interp(periods, pvals, np.arange(len(pvals)), left=np.nan, right=np.nan)
+            cx, cy = (pi, di) if depth_key == ky else (di, pi)
+            ax.plot(cx, cy, "w--", lw=1.5, label="linear $T_1(h)$")
+            ax.legend(loc="upper right", fontsize=7, framealpha=0.5)
+    fig.suptitle(f"{study.name}: {len(done)} runs of {study.base}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _case_width(study, run) -> float:
+    from .config import resolve_case
+
+    return resolve_case(study.case_data(run)).tank.width

@@ -1,0 +1,650 @@
+"""Parameter studies: one case run over a grid or zipped lists of case keys, spread over a
+Dask cluster (a local one on every core by default).
+
+A study file::
+
+    [study]
+    base = "kishev-2006"             # built-in case or case file (relative to the study file)
+    metrics = ["peak", "max_elevation", "max_force", "leaked_particles", "wall_seconds"]
+
+    [study.grid]                     # Cartesian product
+    "fill.0.depth" = [0.06, 0.09, 0.12]
+    "motion.period" = [1.0, 1.2, 1.4]
+
+    [study.zip]                      # lists of equal length, taken together
+    "case.description" = ["none", "vertical 0.1 m"]
+    baffle = [[], [{shape = "vertical", x = 0.3, height = 0.1, thickness = 0.006}]]
+
+    [study.set]                      # fixed overrides of every run
+    "time.end" = 4.0
+
+Every run writes its own folder ``OUT/runs/run-NNNN`` (as ``sloshsph run`` does) and, last,
+``run.json`` there (its parameters, status and metrics); a run is complete when that file says
+so, which is what ``--resume`` checks.  ``OUT/results.csv`` (and ``results.parquet`` when
+pyarrow is installed) has one row per run: ``run``, one column per varied key (named by the
+key), one per metric column, ``status`` and ``error``; it is rewritten after every finished run,
+so an interrupted study leaves a complete table of what was done.
+
+Metrics (a group name expands to one column per probe or body, ``peak`` → ``peak.P1`` …; a
+column name picks one):
+
+* ``peak.<probe>`` — largest pressure at a pressure probe [Pa];
+* ``impulse.<probe>`` — pressure impulse ∫p dt of that probe's largest impact [Pa·s]
+  (Peregrine 2003; impacts as in ``impacts.csv``, 0 without one);
+* ``max_elevation.<gauge>`` — highest free surface at an elevation gauge [m];
+* ``max_force.<body>`` — largest |F| = sqrt(Fx² + Fy²) of the fluid on the tank or a baffle
+  (``tank``, ``baffle0`` …) [N/m];
+* ``leaked_particles``, ``spilled_particles``, ``wall_seconds``, ``steps``, ``particles``.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import io
+import itertools
+import json
+import math
+import os
+import signal
+import time
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .config import CaseError, load_case_dict, resolve_case, set_path
+from .io import atomic_write_text
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+
+class StudyError(CaseError):
+    """A bad study file or option; the message names the key."""
+
+
+# metric groups → how to read them from a finished run (see the module docstring)
+METRIC_GROUPS = ("peak", "impulse", "max_elevation", "max_force")
+METRIC_SCALARS = ("leaked_particles", "spilled_particles", "wall_seconds", "steps", "particles")
+METRIC_ALIASES = {"leaked": "leaked_particles", "wall_time": "wall_seconds", "spilled": "spilled_particles"}
+STUDY_KEYS = {"base", "grid", "zip", "set", "metrics", "name", "description"}
+DEFAULT_METRICS = ["peak", "impulse", "max_elevation", "max_force", "leaked_particles", "wall_seconds"]
+RUN_FILE = "run.json"
+
+
+@dataclass
+class RunSpec:
+    index: int
+    name: str
+    params: dict[str, Any]
+
+
+@dataclass
+class Study:
+    name: str
+    description: str
+    base: str
+    base_data: dict
+    grid: dict[str, list]
+    zipped: dict[str, list]
+    fixed: dict[str, Any]
+    metrics: list[str]             # metric column names, expanded
+    runs: list[RunSpec] = field(default_factory=list)
+
+    @property
+    def keys(self) -> list[str]:
+        """The varied keys: zipped ones first, then the grid's, in file order."""
+        return [*self.zipped, *self.grid]
+
+    def case_data(self, run: RunSpec) -> dict:
+        data = copy.deepcopy(self.base_data)
+        for key, value in {**self.fixed, **run.params}.items():
+            set_path(data, key, copy.deepcopy(value))
+        return data
+
+    def fingerprint(self) -> str:
+        """What must not change between a study and its ``--resume``."""
+        return json.dumps({"base": self.base_data, "grid": self.grid, "zip": self.zipped,
+                           "set": self.fixed, "metrics": self.metrics}, sort_keys=True, default=str)
+
+
+# --------------------------------------------------------------------------------------------
+def builtin_study_names() -> list[str]:
+    folder = resources.files("sloshsph") / "studies"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def load_study(source: str | Path) -> Study:
+    """Read and check a study (built-in name or TOML path); every run's case is resolved here,
+    so a bad key fails before anything runs."""
+    path = Path(source)
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise StudyError(f"study: file {str(source)!r} not found")
+        text, folder = path.read_text(encoding="utf-8"), path.resolve().parent
+    else:
+        candidate = resources.files("sloshsph") / "studies" / f"{source}.toml"
+        if not candidate.is_file():
+            raise StudyError(f"study: {str(source)!r} is neither a TOML file nor a built-in study "
+                             f"({', '.join(builtin_study_names())})")
+        text, folder = candidate.read_text(encoding="utf-8"), None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise StudyError(f"study: {source} is not valid TOML: {err}") from None
+    table = data.get("study")
+    if not isinstance(table, dict):
+        raise StudyError("study: the file has no [study] table")
+    extra = sorted(set(data) - {"study"})
+    if extra:
+        raise StudyError(f"{extra[0]}: unknown key (a study file has only the [study] table)")
+    unknown = sorted(set(table) - STUDY_KEYS)
+    if unknown:
+        raise StudyError(f"study.{unknown[0]}: unknown key (known: {', '.join(sorted(STUDY_KEYS))})")
+    base = table.get("base")
+    if not isinstance(base, str) or not base:
+        raise StudyError('study.base: required, a built-in case name or a case file ("base = \\"kishev-2006\\"")')
+    base_source: str | Path = base
+    if folder is not None and (base.endswith(".toml") or (folder / base).exists()):
+        base_source = folder / base
+    base_data = load_case_dict(base_source)
+
+    grid = _table(table, "grid")
+    zipped = _table(table, "zip")
+    fixed = _table(table, "set")
+    for key, values in [*grid.items(), *zipped.items()]:
+        section = "grid" if key in grid else "zip"
+        if not isinstance(values, list):
+            raise StudyError(f"study.{section}.{key}: expected a list of values, got {values!r}")
+        if not values:
+            raise StudyError(f"study.{section}.{key}: empty list of values")
+    if not grid and not zipped:
+        raise StudyError("study: nothing to vary; give [study.grid] (key = list of values) or [study.zip]")
+    both = sorted(set(grid) & set(zipped) | (set(fixed) & (set(grid) | set(zipped))))
+    if both:
+        raise StudyError(f"study: key {both[0]!r} is given twice (grid, zip, set)")
+    lengths = {key: len(v) for key, v in zipped.items()}
+    if len(set(lengths.values())) > 1:
+        listed = ", ".join(f"{k}: {n}" for k, n in lengths.items())
+        raise StudyError(f"study.zip: the lists must have equal lengths ({listed})")
+
+    name = table.get("name") or (path.stem if folder is not None else str(source))
+    study = Study(name=str(name), description=str(table.get("description", "")), base=base,
+                  base_data=base_data, grid=grid, zipped=zipped, fixed=fixed, metrics=[])
+    study.runs = _expand(study)
+    cases = []
+    for run in study.runs:
+        try:
+            cases.append(resolve_case(study.case_data(run)))
+        except CaseError as err:
+            where = ", ".join(f"{k} = {_label(v)}" for k, v in run.params.items())
+            raise StudyError(f"{err} (study run {run.name}: {where})") from None
+    study.metrics = expand_metrics(table.get("metrics", DEFAULT_METRICS), cases)
+    return study
+
+
+def _table(table: dict, key: str) -> dict:
+    value = table.get(key, {})
+    if not isinstance(value, dict):
+        raise StudyError(f"study.{key}: expected a table ([study.{key}]), got {value!r}")
+    return value
+
+
+def _expand(study: Study) -> list[RunSpec]:
+    """Zipped rows × the grid's Cartesian product, in that nesting order."""
+    n_zip = len(next(iter(study.zipped.values()))) if study.zipped else 1
+    rows = []
+    grid_keys = list(study.grid)
+    for k in range(n_zip):
+        zrow = {key: values[k] for key, values in study.zipped.items()}
+        for combo in itertools.product(*(study.grid[key] for key in grid_keys)):
+            rows.append({**zrow, **dict(zip(grid_keys, combo))})
+    width = max(4, len(str(len(rows) - 1)))
+    return [RunSpec(i, f"run-{i:0{width}d}", params) for i, params in enumerate(rows)]
+
+
+def expand_metrics(requested: Any, cases: list) -> list[str]:
+    """Metric names (groups, columns, aliases) → the metric columns, checked against the cases."""
+    if isinstance(requested, str):
+        requested = [requested]
+    if not isinstance(requested, list) or not requested or not all(isinstance(m, str) for m in requested):
+        raise StudyError("study.metrics: expected a non-empty list of metric names, "
+                         f"e.g. {DEFAULT_METRICS}")
+    available = {"peak": set(), "impulse": set(), "max_elevation": set(), "max_force": set()}
+    for case in cases:
+        for probe in case.probe:
+            if probe.type == "pressure":
+                available["peak"].add(probe.name)
+                available["impulse"].add(probe.name)
+            elif probe.type == "elevation":
+                available["max_elevation"].add(probe.name)
+        if case.output.forces:
+            available["max_force"].update(["tank", *(f"baffle{k}" for k in range(len(case.baffle)))])
+    ordered = {g: _ordered(cases, g, available[g]) for g in available}
+    columns: list[str] = []
+    for name in requested:
+        name = METRIC_ALIASES.get(name, name)
+        if name in METRIC_SCALARS:
+            picked = [name]
+        elif name in METRIC_GROUPS:
+            picked = [f"{name}.{item}" for item in ordered[name]]
+        elif name.split(".", 1)[0] in METRIC_GROUPS:
+            group, item = name.split(".", 1)
+            if item not in available[group]:
+                have = ", ".join(ordered[group]) or "none in these cases"
+                raise StudyError(f"study.metrics: {name!r}: no {group} source {item!r} (have: {have})")
+            picked = [name]
+        else:
+            known = ", ".join([*METRIC_GROUPS, *METRIC_SCALARS])
+            raise StudyError(f"study.metrics: unknown metric {name!r} (known: {known})")
+        columns += [c for c in picked if c not in columns]
+    return columns
+
+
+def _ordered(cases, group, names):
+    """Probe/body names in the order of the first case that has them."""
+    seen = []
+    for case in cases:
+        if group == "max_force":
+            items = ["tank", *(f"baffle{k}" for k in range(len(case.baffle)))] if case.output.forces else []
+        else:
+            kind = "elevation" if group == "max_elevation" else "pressure"
+            items = [p.name for p in case.probe if p.type == kind]
+        seen += [i for i in items if i in names and i not in seen]
+    return seen
+
+
+# --------------------------------------------------------------------------------------------
+def metrics_of(result, columns: list[str]) -> dict[str, float]:
+    """The metric columns of one finished run (:class:`~sloshsph.simulation.RunResult`)."""
+    s = result.summary
+    out: dict[str, float] = {}
+    for column in columns:
+        if column in METRIC_SCALARS:
+            out[column] = float(s["particles_fluid"] + s["particles_boundary"]) if column == "particles" \
+                else float(s[column])
+            continue
+        group, item = column.split(".", 1)
+        value = math.nan
+        if group == "peak":
+            value = s["probe_max"].get(item)
+        elif group == "impulse" and item in result.impacts:
+            events = result.impacts[item]
+            value = max(events, key=lambda e: e["peak"])["impulse"] if events else 0.0
+        elif group == "max_elevation":
+            value = s["probe_max"].get(item)
+        elif group == "max_force" and result.forces:
+            fx, fy = result.forces.get(f"{item}_fx"), result.forces.get(f"{item}_fy")
+            if fx is not None:
+                value = float(np.max(np.hypot(fx, fy))) if len(fx) else math.nan
+        out[column] = math.nan if value is None else float(value)
+    return out
+
+
+def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns: list[str],
+            threads: int | dict | None = None) -> dict:
+    """Run one case of a study (on a Dask worker or here) and return its row.
+
+    ``threads``: Numba threads for this run; a dict {host: worker threads on that host} lets
+    each worker take its share of its own machine's cores.  A run that fails (blow-up, bad
+    input, any error) returns a row with status "failed" and the error; only an interrupt
+    propagates.  ``run.json`` is written last, atomically: the run is complete when it exists.
+    """
+    import numba
+
+    from .simulation import RunFailed, run
+
+    _set_threads(numba, threads)
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    row: dict[str, Any] = {"run": run_name, "params": params, "status": "completed", "error": "",
+                           "metrics": {c: math.nan for c in columns}}
+    start = time.perf_counter()
+    try:
+        case = resolve_case(case_data)
+        result = run(case, folder, progress=False)
+        if result.summary["status"] == "interrupted":
+            raise KeyboardInterrupt
+        row["metrics"] = metrics_of(result, columns)
+    except KeyboardInterrupt:
+        raise
+    except RunFailed as err:
+        row["status"], row["error"] = "failed", str(err)
+    except Exception as err:  # noqa: BLE001 — a study records any failure and goes on
+        row["status"], row["error"] = "failed", f"{type(err).__name__}: {err}"
+    row["task_seconds"] = time.perf_counter() - start
+    row["threads"] = numba.get_num_threads()
+    write_run_file(folder, row)
+    return row
+
+
+def _set_threads(numba, threads) -> None:
+    if isinstance(threads, dict):
+        host = _worker_host()
+        share = threads.get(host, 1)
+        threads = max(1, (os.cpu_count() or 1) // max(1, share))
+    if threads:
+        numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+
+
+def _worker_host() -> str | None:
+    try:
+        from distributed import get_worker
+
+        return _host_of(get_worker().address)
+    except (ImportError, ValueError):
+        return None
+
+
+def _host_of(address: str) -> str:
+    return address.split("://", 1)[-1].rsplit(":", 1)[0]
+
+
+def write_run_file(folder: Path, row: dict) -> None:
+    atomic_write_text(folder / RUN_FILE, json.dumps(_jsonable(row), indent=1) + "\n")
+
+
+def _jsonable(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+def read_run_file(folder: Path) -> dict | None:
+    try:
+        row = json.loads((folder / RUN_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    row["metrics"] = {k: math.nan if v is None else v for k, v in row.get("metrics", {}).items()}
+    return row
+
+
+# --------------------------------------------------------------------------------------------
+def _label(value: Any) -> str:
+    """A table cell for a parameter value: numbers and strings as they are, lists and tables
+    (e.g. a whole ``baffle`` list) as compact JSON."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float, str)):
+        return str(value)
+    return json.dumps(value, separators=(",", ":"), sort_keys=True)
+
+
+def results_header(study: Study) -> list[str]:
+    return ["run", *study.keys, *study.metrics, "status", "error"]
+
+
+def write_results(study: Study, rows: dict[str, dict], out: Path) -> Path:
+    """results.csv (and results.parquet with pyarrow) of the runs done so far, in run order;
+    written to a temporary file and renamed."""
+    header = results_header(study)
+    records = []
+    for run in study.runs:
+        row = rows.get(run.name)
+        if row is None:
+            continue
+        metrics = row.get("metrics", {})
+        records.append([run.name, *(run.params[k] for k in study.keys),
+                        *(metrics.get(c, math.nan) for c in study.metrics),
+                        row.get("status", ""), row.get("error", "")])
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    for rec in records:
+        writer.writerow([_cell(v) for v in rec])
+    path = out / "results.csv"
+    atomic_write_text(path, buffer.getvalue())
+    _write_parquet(out / "results.parquet", header, records)
+    return path
+
+
+def _cell(value: Any) -> str:
+    if isinstance(value, float):
+        return "" if math.isnan(value) else f"{value:.8g}"
+    return _label(value)
+
+
+def _write_parquet(path: Path, header: list[str], records: list[list]) -> None:
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return
+    columns = {}
+    for k, name in enumerate(header):
+        values = [rec[k] for rec in records]
+        if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+            columns[name] = [float(v) for v in values]
+        else:
+            columns[name] = [_label(v) for v in values]
+    tmp = path.with_name(path.name + ".tmp")
+    pq.write_table(pa.table(columns), tmp)
+    os.replace(tmp, path)
+
+
+def read_results(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="", encoding="utf-8") as handle:
+        return list(csv.DictReader(handle))
+
+
+# --------------------------------------------------------------------------------------------
+@dataclass
+class StudyOutcome:
+    out: Path
+    rows: dict[str, dict]
+    ran: list[str]             # runs done by this call
+    skipped: list[str]         # runs already complete (--resume)
+    interrupted: bool
+    wall_seconds: float
+    figures: list[Path]
+
+    @property
+    def failed(self) -> list[str]:
+        return [name for name, row in self.rows.items() if row.get("status") != "completed"]
+
+
+def prepare_output(study: Study, out: Path, resume: bool) -> dict[str, dict]:
+    """Create or check the study folder; the rows of runs already complete (``resume``)."""
+    stamp = out / "study.json"
+    done: dict[str, dict] = {}
+    if stamp.exists():
+        try:
+            previous = json.loads(stamp.read_text(encoding="utf-8"))
+        except ValueError:
+            previous = {}
+        if not resume:
+            raise StudyError(f"--output: {out} already holds a study; add --resume to finish it, "
+                             "or choose another folder")
+        if previous.get("fingerprint") != study.fingerprint():
+            raise StudyError(f"--resume: the study in {out} is not this one (its base, grid, zip, set "
+                             "or metrics differ); choose another folder")
+        done = completed_runs(study, out)
+    elif out.exists() and not out.is_dir():
+        raise StudyError(f"--output: {out} exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(stamp, json.dumps({"name": study.name, "description": study.description,
+                                         "base": study.base, "runs": len(study.runs),
+                                         "keys": study.keys, "metrics": study.metrics,
+                                         "fingerprint": study.fingerprint()}, indent=1) + "\n")
+    return done
+
+
+def completed_runs(study: Study, out: Path) -> dict[str, dict]:
+    """The rows of the runs whose folder says they completed, with this study's parameters."""
+    done = {}
+    for run in study.runs:
+        row = read_run_file(out / "runs" / run.name)
+        if row and row.get("status") == "completed" and row.get("params") == _jsonable(run.params):
+            done[run.name] = row
+    return done
+
+
+def run_study(study: Study, out: str | Path, *, scheduler: str | None = None, workers: int | None = None,
+              threads: int | None = None, resume: bool = False, serial: bool = False,
+              progress: bool = True, console=None, plots: bool = True) -> StudyOutcome:
+    """Run every run of ``study`` not yet complete; see the module docstring.
+
+    ``scheduler``: address of a running Dask scheduler; otherwise a ``LocalCluster`` of
+    ``workers`` processes (default: one per core) on 127.0.0.1, or, with ``serial``, one run
+    after another in this process.  ``threads``: Numba threads per run (default: the cores of
+    a worker's machine divided by the worker threads there).  Ctrl-C / SIGTERM stop the study:
+    the completed runs and ``results.csv`` stay, ``--resume`` finishes the rest.
+    """
+    out = Path(out)
+    rows = prepare_output(study, out, resume)
+    skipped = list(rows)
+    todo = [run for run in study.runs if run.name not in rows]
+    ran: list[str] = []
+    start = time.perf_counter()
+    bar = _StudyProgress(len(study.runs), len(skipped), console) if progress else None
+    interrupted = False
+    previous_term = _term_as_interrupt()
+    try:
+        if todo:
+            if serial:
+                _run_serial(study, out, todo, rows, ran, threads, bar)
+            else:
+                _run_dask(study, out, todo, rows, ran, scheduler, workers, threads, bar)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        signal.signal(signal.SIGTERM, previous_term)
+        if bar is not None:
+            bar.close()
+        # a run may have finished on its worker while the study was being stopped
+        rows.update({name: row for name, row in completed_runs(study, out).items() if name not in rows})
+        write_results(study, rows, out)
+    figures = []
+    if plots and not interrupted:
+        from .plots import plot_study
+
+        figures = plot_study(out, study, rows)
+    return StudyOutcome(out, rows, ran, skipped, interrupted, time.perf_counter() - start, figures)
+
+
+def _term_as_interrupt():
+    """SIGTERM handled like Ctrl-C (a batch system's kill): finish cleanly, keep results."""
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    try:
+        return signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread
+        return signal.getsignal(signal.SIGTERM)
+
+
+def _record(study: Study, out: Path, rows: dict, ran: list, row: dict, bar) -> None:
+    rows[row["run"]] = row
+    ran.append(row["run"])
+    folder = out / "runs" / row["run"]
+    if read_run_file(folder) is None:  # a remote worker without a shared folder
+        folder.mkdir(parents=True, exist_ok=True)
+        write_run_file(folder, row)
+    write_results(study, rows, out)
+    if bar is not None:
+        bar.finished(row["status"] == "completed")
+
+
+def _run_serial(study, out, todo, rows, ran, threads, bar) -> None:
+    if threads is None:
+        threads = os.cpu_count() or 1
+    for run in todo:
+        if bar is not None:
+            bar.running(1)
+        row = run_one(study.case_data(run), str(out / "runs" / run.name), run.name, run.params,
+                      study.metrics, threads)
+        _record(study, out, rows, ran, row, bar)
+
+
+def _run_dask(study, out, todo, rows, ran, scheduler, workers, threads, bar) -> None:
+    import logging
+
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError) as err:
+            raise StudyError(f"--scheduler: cannot reach a Dask scheduler at {scheduler} ({err})") from None
+    else:
+        n = workers or os.cpu_count() or 1
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None, silence_logs=logging.ERROR)
+        client = Client(cluster)
+    try:
+        if threads is None:
+            threads = _threads_by_host(client)
+        futures = {}
+        for run in todo:
+            future = client.submit(run_one, study.case_data(run), str((out / "runs" / run.name).resolve()),
+                                   run.name, run.params, study.metrics, threads, pure=False,
+                                   key=f"sloshsph-{study.name}-{run.name}-{os.getpid()}-{time.time_ns()}")
+            futures[future] = run
+        slots = sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()) or 1
+        if bar is not None:
+            bar.running(min(slots, len(todo)))
+        for future in as_completed(futures):
+            run = futures[future]
+            try:
+                row = future.result()
+            except Exception as err:  # noqa: BLE001 — a lost worker (KilledWorker) or a task error
+                row = {"run": run.name, "params": run.params, "status": "failed",
+                       "error": f"{type(err).__name__}: {err}",
+                       "metrics": {c: math.nan for c in study.metrics}}
+            _record(study, out, rows, ran, row, bar)
+            if bar is not None:
+                bar.running(min(slots, len(todo) - len(ran)))
+    finally:
+        try:
+            client.cancel(list(futures)) if "futures" in locals() else None
+        except Exception:  # noqa: BLE001 — shutting down anyway
+            pass
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _threads_by_host(client) -> dict[str, int]:
+    """{host: worker threads there}: each run takes cores/threads of its machine."""
+    hosts: dict[str, int] = {}
+    for address, info in client.scheduler_info().get("workers", {}).items():
+        host = _host_of(address)
+        hosts[host] = hosts.get(host, 0) + int(info.get("nthreads", 1))
+    return hosts
+
+
+class _StudyProgress:
+    """A rich progress bar over runs: done / running / failed, elapsed, ETA."""
+
+    def __init__(self, total: int, done: int, console=None):
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, \
+            TimeRemainingColumn
+
+        self.failed = 0
+        self.progress = Progress(TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(),
+                                 TextColumn("{task.fields[running]} running, {task.fields[failed]} failed"),
+                                 TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+                                 console=console)
+        self.progress.start()
+        self.task = self.progress.add_task("study", total=total, completed=done, running=0, failed=0)
+
+    def running(self, n: int) -> None:
+        self.progress.update(self.task, running=n)
+
+    def finished(self, ok: bool) -> None:
+        if not ok:
+            self.failed += 1
+        self.progress.update(self.task, advance=1, failed=self.failed)
+
+    def close(self) -> None:
+        self.progress.stop()
