@@ -8,6 +8,7 @@ metrics must equal the one-by-one runs' exactly; only ``wall_seconds`` differs."
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
 import os
@@ -107,29 +108,29 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_grid_on_a_real_scheduler_and_worker_processes(tmp_path):
+@contextlib.contextmanager
+def _loopback_cluster(workers: int, killable: bool = False):
+    """A ``dask scheduler`` and ``workers`` ``dask worker`` processes on 127.0.0.1, stopped
+    afterwards; with ``killable`` the last worker runs without a nanny (its process is the
+    worker itself, so killing it loses the worker)."""
     dask = shutil.which("dask", path=os.path.dirname(sys.executable)) or shutil.which("dask")
     assert dask, "the dask command comes with dask[distributed]"
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
+                               "--no-dashboard"], **quiet)]
     try:
-        time.sleep(1.0)
-        for _ in range(2):
+        time.sleep(0.5)
+        for k in range(workers):
+            extra = ["--no-nanny"] if killable and k == workers - 1 else []
             procs.append(subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--host", "127.0.0.1",
-                                           "--no-dashboard"], stdout=subprocess.DEVNULL,
-                                          stderr=subprocess.DEVNULL, env=env))
+                                           "--no-dashboard", *extra], **quiet))
         from distributed import Client
 
         with Client(address, timeout="30s") as client:
-            client.wait_for_workers(2, timeout=60)
-        study = load_study(_write(tmp_path))
-        result = CliRunner().invoke(app, ["sweep", str(tmp_path / "tiny.toml"), "-o", str(tmp_path / "out"),
-                                          "--scheduler", address, "--quiet"])
-        assert result.exit_code == 0, result.output
-        _assert_equal_to(_table(tmp_path / "out" / "results.csv"), _one_by_one(study), study)
+            client.wait_for_workers(workers, timeout=60)
+        yield address, procs
     finally:
         for proc in reversed(procs):
             proc.terminate()
@@ -138,6 +139,33 @@ def test_grid_on_a_real_scheduler_and_worker_processes(tmp_path):
                 proc.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 proc.kill()
+
+
+def test_grid_on_a_real_scheduler_and_worker_processes(tmp_path):
+    study = load_study(_write(tmp_path))
+    with _loopback_cluster(2) as (address, _):
+        result = CliRunner().invoke(app, ["sweep", str(tmp_path / "tiny.toml"), "-o", str(tmp_path / "out"),
+                                          "--scheduler", address, "--quiet"])
+    assert result.exit_code == 0, result.output
+    _assert_equal_to(_table(tmp_path / "out" / "results.csv"), _one_by_one(study), study)
+
+
+def test_a_lost_worker_loses_no_run(tmp_path):
+    path = _write(tmp_path, '\n[study.grid]\n"motion.period" = [1.0, 1.1, 1.2, 1.3, 1.4, 1.5]\n', end=0.8)
+    out = tmp_path / "out"
+    with _loopback_cluster(2, killable=True) as (address, procs):
+        cmd = [sys.executable, "-m", "sloshsph", "sweep", str(path), "-o", str(out), "--scheduler", address, "-q"]
+        sweep = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        deadline = time.time() + 120
+        while time.time() < deadline and not list(out.glob("runs/*/run.json")):
+            time.sleep(0.02)
+        procs[-1].kill()  # both workers are busy now: one run is lost with its worker
+        text, _ = sweep.communicate(timeout=180)
+    assert sweep.returncode == 0, text
+    rows = _table(out / "results.csv")
+    assert len(rows) == 6 and all(r["status"] == "completed" for r in rows)
+    study = load_study(path)
+    _assert_equal_to(rows, _one_by_one(study), study)
 
 
 def test_a_failing_run_is_recorded_and_the_others_complete(tmp_path):
