@@ -210,15 +210,19 @@ def _print_study(spec, outcome) -> None:
 
     table = Table(show_header=True, header_style="bold")
     shown = spec.metrics[:6]
+    # whole tables or lists (a baffle list) only when no plain value names the runs
+    scalar = [k for k in spec.keys
+              if all(isinstance(r.params[k], (int, float, str, bool)) for r in spec.runs)]
+    keys = scalar or spec.keys
     table.add_column("run", no_wrap=True)
-    for col in (*spec.keys, *shown):
+    for col in (*keys, *shown):
         table.add_column(col, overflow="fold", max_width=28)
     table.add_column("status", no_wrap=True)
     for run in spec.runs:
         row = outcome.rows.get(run.name)
         if row is None:
             continue
-        table.add_row(run.name, *(escape(_label(run.params[k])) for k in spec.keys),
+        table.add_row(run.name, *(escape(_label(run.params[k])) for k in keys),
                       *(_short(row["metrics"].get(m, float("nan"))) for m in shown),
                       row["status"] if row["status"] == "completed" else f"[red]{row['status']}[/]")
     out_console.print(table)

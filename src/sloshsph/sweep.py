@@ -35,6 +35,11 @@ column name picks one):
 * ``max_force.<body>`` — largest |F| = sqrt(Fx² + Fy²) of the fluid on the tank or a baffle
   (``tank``, ``baffle0`` …) [N/m];
 * ``leaked_particles``, ``spilled_particles``, ``wall_seconds``, ``steps``, ``particles``.
+
+A run's result does not depend on its Numba thread count, so a study gives what the same
+runs one by one give; a process that compiled the kernels and one that loaded them from the
+cache can differ in the last bits, which a sloshing flow amplifies over seconds (Kishev's tank
+with a 0.1 m baffle, 4 s: left-wall peak 1 450 vs 1 492 Pa).
 """
 
 from __future__ import annotations

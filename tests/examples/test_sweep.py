@@ -2,9 +2,12 @@
 real ``dask scheduler`` / ``dask worker`` processes on 127.0.0.1, against the same cases run
 one by one; a failing run; an interrupted study resumed; bad study files.
 
-The runs are tiny (Kishev's tank at dx = 20 mm, 0.2 s).  A run's result does not depend on
-the number of Numba threads (the pair loop's sums run in a fixed order), so the study's
-metrics must equal the one-by-one runs' exactly; only ``wall_seconds`` differs."""
+The runs are tiny (Kishev's tank at dx = 20 mm, 0.2–1.2 s).  A run's result does not depend
+on the number of Numba threads (the pair loop's sums run in a fixed order), but a process that
+compiled the kernels and one that loaded them from the cache may differ in the last bits
+(seen after ~1 s of Kishev's flow), so the metrics are compared to 1e-6 relative — an error in
+the study machinery (a wrong parameter, a swapped row) changes them by percent; only
+``wall_seconds`` differs freely."""
 
 from __future__ import annotations
 
@@ -76,7 +79,7 @@ def _assert_equal_to(rows: list[dict], reference: dict[str, dict], study: Study)
         for column, value in reference[row["run"]].items():
             if column == "wall_seconds":
                 continue
-            assert float(row[column]) == pytest.approx(value, rel=1e-7, abs=1e-12), (row["run"], column)
+            assert float(row[column]) == pytest.approx(value, rel=1e-6, abs=1e-9), (row["run"], column)
 
 
 def test_grid_on_a_local_cluster_equals_the_runs_one_by_one(tmp_path):
@@ -209,7 +212,13 @@ def test_interrupted_study_resumes_without_repeating_or_losing_a_run(tmp_path):
     study = load_study(path)
     reference = run_study(study, tmp_path / "uninterrupted", serial=True, progress=False, plots=False)
     assert not reference.failed
-    assert _table(out / "results.csv") == _table(tmp_path / "uninterrupted" / "results.csv")
+    final, full = _table(out / "results.csv"), _table(tmp_path / "uninterrupted" / "results.csv")
+    assert [r["run"] for r in final] == [r["run"] for r in full] == [s.name for s in study.runs]
+    for a, b in zip(final, full):
+        assert a["status"] == b["status"] == "completed" and a["motion.period"] == b["motion.period"]
+        for column in study.metrics:
+            if column != "wall_seconds":
+                assert float(a[column]) == pytest.approx(float(b[column]), rel=1e-6, abs=1e-9), (a["run"], column)
 
 
 @pytest.mark.parametrize("body, message", [
