@@ -56,35 +56,70 @@ def show_config(case: str = typer.Argument(..., help="built-in case name or TOML
 
 
 @app.command("run")
-def run_command(case: str = typer.Argument(..., help="built-in case name or TOML file"),
+def run_command(case: str = typer.Argument(None, help="built-in case name or TOML file (not with --resume)"),
                 output: Path = typer.Option(None, "-o", "--output", help="output folder (default out/<case>)"),
                 set_: Optional[List[str]] = typer.Option(None, "--set", help=SET_HELP),
                 dx: Optional[float] = typer.Option(None, "--dx", help="particle spacing [m]"),
                 end_time: Optional[float] = typer.Option(None, "--end-time", help="end time [s]"),
+                resume: Optional[Path] = typer.Option(None, "--resume", metavar="OUT",
+                                                      help="continue the run in OUT from its newest checkpoint"),
                 quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar")) -> None:
     """Run a case and write probes, snapshots, plots and a summary to the output folder."""
+    from .checkpoint import CheckpointError
     from .simulation import RunFailed, run
 
     try:
-        resolved = resolve_case(case, set_ or [], dx=dx, end_time=end_time)
+        if resume is not None:
+            resolved, out = _resumed_case(resume, case, set_, dx, end_time, output)
+        else:
+            if case is None:
+                _fail("run: give a case (a built-in name or a TOML file), or --resume OUT")
+            resolved = resolve_case(case, set_ or [], dx=dx, end_time=end_time)
+            out = output if output is not None else Path("out") / resolved.case.name
     except CaseError as err:
         _fail(str(err))
-    out = output if output is not None else Path("out") / resolved.case.name
     if out.exists() and not out.is_dir():
         _fail(f"--output: {out} exists and is not a folder")
-    console.print(f"[bold]{resolved.case.name}[/]: {resolved.case.description}", highlight=False)
+    verb = "resuming" if resume is not None else "running"
+    console.print(f"[bold]{resolved.case.name}[/]: {escape(resolved.case.description)} ({verb})", highlight=False)
     try:
-        result = run(resolved, out, progress=not quiet and resolved.output.progress, console=console)
+        result = run(resolved, out, progress=not quiet and resolved.output.progress, console=console,
+                     resume=resume is not None)
     except RunFailed as err:
         console.print(f"[bold red]run failed:[/] {escape(str(err))}", highlight=False, soft_wrap=True)
         console.print(f"outputs written so far are in {out}/", highlight=False)
+        if (out / "checkpoints").is_dir():
+            console.print(f"the last good checkpoint is in {out / 'checkpoints'}/", highlight=False)
         raise typer.Exit(1)
-    except CaseError as err:
+    except (CaseError, CheckpointError) as err:
         _fail(str(err))
     summary = result.summary
     _print_summary(summary, out)
     if summary["status"] == "interrupted":
+        console.print(f"[bold yellow]{escape(summary['error'])}[/]; checkpoint and outputs so far written. "
+                      f"Continue with: sloshsph run --resume {out}", highlight=False, soft_wrap=True)
         raise typer.Exit(130)
+
+
+def _resumed_case(folder: Path, case, set_, dx, end_time, output):
+    """The case of the run in ``folder`` (its config.toml), checked against the arguments."""
+    if set_ or dx is not None or end_time is not None:
+        raise CaseError("--resume: a resumed run keeps its configuration; --set, --dx and --end-time "
+                        "are not taken")
+    if output is not None and output.resolve() != folder.resolve():
+        raise CaseError("--resume: the run continues in its own folder; leave out -o")
+    config = folder / "config.toml"
+    if not config.is_file():
+        raise CaseError(f"--resume: {config} not found (not a sloshsph output folder?)")
+    import tomllib
+
+    try:
+        resolved = resolve_case(tomllib.loads(config.read_text(encoding="utf-8")))
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(f"--resume: {config} is not valid TOML: {err}") from None
+    if case is not None and case_to_toml(resolve_case(case)) != case_to_toml(resolved):
+        raise CaseError(f"--resume: {case!r} is not the case of the run in {folder}; leave the case out")
+    return resolved, folder
 
 
 @app.command("compare")

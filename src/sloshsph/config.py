@@ -12,6 +12,7 @@ aliases rather than rename.
 from __future__ import annotations
 
 import copy
+import re
 import math
 import tomllib
 from importlib import resources
@@ -23,6 +24,10 @@ import tomli_w
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 Auto = Literal["auto"]
+
+
+# [x, y], [x0, x1], [horizontal, vertical]: two finite numbers
+Pair = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
 
 
 class CaseError(ValueError):
@@ -100,11 +105,11 @@ class TankSection(_Section):
     shape: str = Field("rectangle", description='tank outline: "rectangle", "chamfered" or "polygon"')
     width: float = Field(1.0, gt=0, description="inner width [m]; tank frame origin at the bottom-left inner corner")
     height: float = Field(1.0, gt=0, description="inner height [m]")
-    chamfer_bottom: list[float] = Field(
+    chamfer_bottom: Pair = Field(
         [0.0, 0.0], description="chamfered: [horizontal, vertical] size of the cut bottom corners [m]")
-    chamfer_top: list[float] = Field(
+    chamfer_top: Pair = Field(
         [0.0, 0.0], description="chamfered: [horizontal, vertical] size of the cut top corners [m]")
-    vertices: list[list[float]] = Field(
+    vertices: list[Pair] = Field(
         default_factory=list, description="polygon: closed outline [[x, y], ...] in the tank frame [m]")
     roof: bool = Field(True, description="closed tank (wall particles on the top) or open top")
     lid_velocity: float = Field(0.0, description="tangential velocity of the roof along +x [m/s] (lid-driven cavity)")
@@ -118,8 +123,8 @@ class TankSection(_Section):
 
 
 class FillBlock(_Section):
-    x: Union[list[float], None] = Field(None, description="[x0, x1] of a fluid block [m] (tank frame)")
-    y: Union[list[float], None] = Field(None, description="[y0, y1] of a fluid block [m] (tank frame)")
+    x: Union[Pair, None] = Field(None, description="[x0, x1] of a fluid block [m] (tank frame)")
+    y: Union[Pair, None] = Field(None, description="[y0, y1] of a fluid block [m] (tank frame)")
     depth: Union[float, None] = Field(None, gt=0, description="full-width layer of this depth [m]")
     wave_amplitude: float = Field(0.0, description="depth layer: surface starts as depth + a·cos(nπx/L) [m]")
     wave_mode: int = Field(1, ge=1, description="depth layer: sloshing mode n of the initial surface [-]")
@@ -245,6 +250,18 @@ class OutputSection(_Section):
     forces: bool = Field(True, description="write forces.csv: force and moment of the fluid on the tank and each baffle")
     max_density_ratio: float = Field(
         1.5, gt=1, description="stop as blown up when any density leaves [ρ0/r, ρ0·r] [-]")
+    max_leaked_fraction: float = Field(
+        0.01, ge=0, le=1, description="stop when more than this fraction of the fluid particles "
+        "has crossed a wall [-] (fewer are counted in summary.json as leaked_particles)")
+    drop_escaped: bool = Field(
+        False, description="remove fluid particles that leave the simulation box and go on "
+        "(counted in summary.json as dropped_particles) instead of stopping")
+    checkpoint_interval: float = Field(
+        0.0, ge=0, description="write a checkpoint every this many simulated seconds [s]; 0: off")
+    checkpoint_wall_interval: float = Field(
+        600.0, ge=0, description="write a checkpoint every this many wall-clock seconds [s]; 0: off "
+        "(a run also writes one when interrupted)")
+    checkpoint_keep: int = Field(2, ge=1, description="checkpoints kept, the newest [-]")
 
 
 class Probe(_Section):
@@ -252,7 +269,7 @@ class Probe(_Section):
     type: Literal["pressure", "front", "elevation"] = Field(..., description="probe kind")
     diameter: float = Field(0.0, ge=0, description="pressure: sensor face diameter [m]; the reading "
                             "is the mean over 5 points across the face (0: a point sensor)")
-    position: Union[list[float], None] = Field(None, description="pressure: point [x, y] in the tank frame [m]")
+    position: Union[Pair, None] = Field(None, description="pressure: point [x, y] in the tank frame [m]")
     offset: Union[Auto, Annotated[float, Field(ge=0)]] = Field(
         "auto", description="pressure: distance the sampling point is moved from the wall into "
         'the fluid along the wall normal [m]; "auto": one fluid smoothing length h')
@@ -288,12 +305,12 @@ class MotionSection(_Section):
     period: float = Field(1.0, gt=0, description="sinusoid/roll: period [s]")
     phase: float = Field(0.0, description="sinusoid/roll: phase φ [deg] of A·sin(2πt/T + φ)")
     ramp: float = Field(0.0, ge=0, description="smooth ramp-in time [s] (amplitude × (1 − cos(πt/ramp))/2)")
-    pivot: Union[Auto, list[float]] = Field(
+    pivot: Union[Auto, Pair] = Field(
         "auto", description='roll/table: pivot [x, y] in the tank frame [m]; "auto": centre of the bottom')
     file: str = Field("", description="table: CSV/whitespace file of the motion (relative to the case file)")
     columns: list[str] = Field(["t", "x", "y", "theta"], description='table: column names in file order, '
                                'from "t", "x" [m], "y" [m], "theta" [deg], "skip"')
-    delimiter: Union[str, None] = Field(",", description='table: column separator (none: whitespace)')
+    delimiter: Union[str, None] = Field(",", description='table: column separator, one character ("": whitespace)')
     skip_rows: int = Field(0, ge=0, description="table: header rows to skip (# lines are skipped anyway)")
     segments: list[MotionSegment] = Field(default_factory=list, description="piecewise: the segments in time order")
 
@@ -303,6 +320,13 @@ class MotionSection(_Section):
         from .motion import MOTIONS
 
         return _one_of(value, MOTIONS)
+
+    @field_validator("delimiter")
+    @classmethod
+    def _one_character(cls, value):
+        if value is not None and len(value) > 1:
+            raise ValueError('must be one character, or "" for whitespace')
+        return value or None
 
     @field_validator("columns")
     @classmethod
@@ -323,7 +347,7 @@ class Baffle(_Section):
     mount: Literal["bottom", "roof"] = Field("bottom", description="vertical/arrow: standing on the bottom or hung from the roof")
     head_width: float = Field(0.0, ge=0, description="arrow: width of the arrow head's base [m]")
     head_angle: float = Field(90.0, gt=0, lt=180, description="arrow: opening angle at the tip [deg]")
-    points: list[list[float]] = Field(default_factory=list, description="polyline: [[x, y], ...] centre line [m]")
+    points: list[Pair] = Field(default_factory=list, description="polyline: [[x, y], ...] centre line [m]")
 
     @field_validator("shape")
     @classmethod
@@ -564,18 +588,41 @@ def resolve_case(source: str | Path | dict, overrides: list[str] | None = None,
     return case
 
 
+_IDENT = re.compile(r"^[A-Za-z_][\w\-]*$")
+_TYPE_TAGS = {"float", "int", "str", "bool", "list", "dict", "tuple", "none", "literal", "union"}
+
+
+def _key_of(loc) -> str:
+    """A pydantic error location as a case key: the branch tags of unions
+    (``literal['auto']``, ``function-after[...]``, ``float``) are left out."""
+    parts = []
+    for part in loc:
+        if isinstance(part, int):
+            parts.append(str(part))
+        elif _IDENT.match(str(part)) and str(part) not in _TYPE_TAGS and "-" not in str(part):
+            parts.append(str(part))
+    return ".".join(parts) or "case"
+
+
 def _format_validation_error(err: ValidationError) -> str:
-    first = err.errors()[0]
-    key = ".".join(str(part) for part in first["loc"]) or "case"
-    message = first["msg"]
-    if first["type"] == "extra_forbidden":
-        message = "unknown key"
-    elif message.startswith("Value error, "):
-        message = message[len("Value error, "):]
+    errors = err.errors()
+    first = errors[0]
+    key = _key_of(first["loc"])
+    same = [e for e in errors if _key_of(e["loc"]) == key]
+    messages = []
+    for e in same:
+        message = e["msg"]
+        if e["type"] == "extra_forbidden":
+            message = "unknown key"
+        elif message.startswith("Value error, "):
+            message = message[len("Value error, "):]
+        if message not in messages:
+            messages.append(message)
+    message = "; or ".join(messages)  # a union: what each accepted form wanted
     got = first.get("input")
     if first["type"] not in ("extra_forbidden", "missing") and not isinstance(got, (dict, list)):
         message += f" (got {got!r})"
-    more = len(err.errors()) - 1
+    more = len(errors) - len(same)
     suffix = f" [and {more} more problem{'s' if more > 1 else ''}]" if more else ""
     return f"{key}: {message}{suffix}"
 

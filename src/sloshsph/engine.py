@@ -129,6 +129,7 @@ class Engine:
             pivot = [mid, self.tank.floor_at(mid)]
         self.pivot = np.asarray(pivot, float)
         self.kin = Kinematics.rest()
+        self.kin_time = 0.0  # time of the last place_walls (self.kin is the motion then)
 
         n = self.state.n
         self.acc = np.zeros((n, 2))
@@ -164,6 +165,7 @@ class Engine:
             return
         k = self.motion.at(t)
         self.kin = k
+        self.kin_time = t
         _rigid_motion(s.x, s.v, self.wall_acc, s.x_tank, s.v_slide, s.kind, move_fluid,
                       self.pivot[0], self.pivot[1], k.d[0], k.d[1], k.dv[0], k.dv[1], k.da[0],
                       k.da[1], k.theta, k.omega, k.alpha)
@@ -183,8 +185,8 @@ class Engine:
     def support_radius(self) -> float:
         return self.kernel.support * float(self.state.h.max())
 
-    def _make_grid(self) -> CellGrid:
-        size = self.support_radius()
+    def _make_grid(self, radius: float | None = None) -> CellGrid:
+        size = self.support_radius() if radius is None else radius
         margin = (self.case.boundary_layers() + 2) * self.case.boundary_spacing() + size
         lower = self.tank.lower - margin
         upper = self.tank.upper + margin
@@ -290,6 +292,36 @@ class Engine:
         return (f"density left [ρ0/{self.case.output.max_density_ratio:g}, "
                 f"ρ0·{self.case.output.max_density_ratio:g}] ({where})")
 
+    def box(self) -> tuple[float, float, float, float]:
+        """The simulation box (x0, x1, y0, y1) [m]: the neighbour grid, which covers the tank
+        at every time of the motion.  A particle outside it has no neighbours any more."""
+        g = self.grid
+        return g.x0, g.x0 + g.ncx * g.size, g.y0, g.y0 + g.ncy * g.size
+
+    def escaped(self) -> np.ndarray:
+        """Indices of the fluid particles outside :meth:`box` (for an open tank: below or
+        beside it; spray thrown above an open tank falls back, and meanwhile the binning puts
+        it in the top row of cells, which loses it no neighbour)."""
+        x0, x1, y0, y1 = self.box()
+        if not self.tank.roof:
+            y1 = np.inf
+        s = self.state
+        return np.nonzero(outside_box(s.x, s.kind, x0, x1, y0, y1))[0]
+
+    def remove_particles(self, indices: np.ndarray) -> None:
+        """Take the particles ``indices`` out of the simulation (every per-particle array)."""
+        keep = np.setdiff1d(np.arange(self.state.n), indices)
+        extra = self.state.permute(keep, self.extra_arrays())
+        self.set_extra_arrays(extra)
+        for name in ("acc", "drho", "dx_xsph", "mu_max", "wall_acc", "c", "_pair_work"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[keep]))
+        if self.summation:
+            self._rho_work = np.zeros(self.state.n)
+        self.v_visc = np.ascontiguousarray(self.v_visc[keep]) if self.extrapolate_walls else self.state.v
+        if self.integrator is not None and not getattr(self.integrator, "variable_h", True):
+            self.integrator.h_half = self.state.h  # an alias of h when h is constant
+        self.grid.build(self.state.x)
+
 
 @njit(cache=True, fastmath=False, parallel=True)
 def adaptive_dt(acc, h, c, mu_max, kind, cfl, nu):
@@ -322,3 +354,13 @@ def health(x, rho, kind, rho0, ratio):
         if rho[i] > rho0 * ratio or rho[i] < rho0 / ratio:
             return 2, i
     return 0, 0
+
+
+@njit(cache=True, parallel=True)
+def outside_box(x, kind, x0, x1, y0, y1):
+    """Mask of fluid particles outside [x0, x1] × [y0, y1] (or not finite)."""
+    out = np.zeros(x.shape[0], np.bool_)
+    for i in prange(x.shape[0]):
+        if kind[i] == FLUID:
+            out[i] = not (x0 <= x[i, 0] <= x1 and y0 <= x[i, 1] <= y1)
+    return out

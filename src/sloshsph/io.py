@@ -53,14 +53,43 @@ class SnapshotWriter:
     The file is built under a temporary name and renamed when closed.
     """
 
-    def __init__(self, path: Path, attrs: dict):
+    def __init__(self, path: Path, attrs: dict, keep_first: int | None = None):
+        """``keep_first``: continue a resumed run's file, keeping its first snapshots (those
+        taken before the checkpoint) and dropping later ones.  ``lost`` tells when the file
+        of the interrupted run could not be read (killed while writing): the new file then
+        starts at the checkpoint."""
         self.path = path
         self.tmp = path.with_name(path.name + ".tmp")
+        self.lost = False
+        self.count = 0
+        if keep_first is not None and self._reopen(keep_first):
+            return
+        self.lost = keep_first is not None and keep_first > 0
         self.file = h5py.File(self.tmp, "w")
         for key, value in attrs.items():
             self.file.attrs[key] = value
         self.group = self.file.create_group("snapshots")
-        self.count = 0
+        self.count = keep_first or 0
+
+    def _reopen(self, keep_first: int) -> bool:
+        for source in (self.tmp, self.path):
+            if not source.exists():
+                continue
+            try:
+                with h5py.File(source, "r") as f:
+                    f["snapshots"]
+            except (OSError, KeyError):
+                continue
+            if source != self.tmp:
+                os.replace(source, self.tmp)
+            self.file = h5py.File(self.tmp, "a")
+            self.group = self.file["snapshots"]
+            for name in list(self.group):
+                if int(name) >= keep_first:
+                    del self.group[name]
+            self.count = keep_first
+            return True
+        return False
 
     def write(self, t: float, state, kinematics=None, pivot=None) -> None:
         """Write one snapshot; ``kinematics``/``pivot`` record where the tank is (attributes

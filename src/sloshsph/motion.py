@@ -220,6 +220,10 @@ def _table(cfg, case, CaseError) -> Table:
         data = np.loadtxt(lines, delimiter=cfg.delimiter, ndmin=2)
     except ValueError as err:
         raise CaseError(f"motion.file: cannot read {path.name} as numbers: {err}") from None
+    if data.shape[0] < 2:
+        raise CaseError(f"motion.file: {path.name} has {data.shape[0]} row(s) of numbers; a table needs two or more")
+    if not np.all(np.isfinite(data)):
+        raise CaseError(f"motion.file: {path.name} holds values that are not finite numbers")
     if data.shape[1] < len(names):
         raise CaseError(f"motion.columns: {len(names)} names but {path.name} has {data.shape[1]} columns")
     columns = {name: data[:, k] for k, name in enumerate(names) if name not in ("t", "skip")}

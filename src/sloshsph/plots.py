@@ -134,7 +134,7 @@ def plot_comparison(path: Path, runs: list, probe: str, peaks: dict) -> None:
 
 # --------------------------------------------------------------------------------------------
 # parameter studies (sloshsph sweep)
-STUDY_UNITS = {"peak": "Pa", "impulse": "Pa·s", "max_elevation": "m", "max_force": "N/m",
+STUDY_UNITS = {"peak": "Pa", "impulse": "Pa·s", "max_elevation": "m", "max_rise": "m", "max_force": "N/m",
                "wall_seconds": "s", "leaked_particles": "", "spilled_particles": "", "steps": "",
                "particles": ""}
 

@@ -16,13 +16,16 @@ from __future__ import annotations
 
 import math
 import platform
+import signal
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from . import __version__
+from .checkpoint import CheckpointError, config_digest, latest_checkpoint, write_checkpoint
 from .config import Case, case_to_toml
 from .engine import Engine
 from .integrators import (INTEGRATORS, _advance_density, _drift, _kick, _leapfrog_finish,
@@ -34,6 +37,10 @@ from .state import FLUID
 
 class RunFailed(RuntimeError):
     """The simulation blew up; the message says which check failed, when and what to try."""
+
+
+# the engine's per-particle arrays a checkpoint keeps (the rates the next step starts from)
+ENGINE_ARRAYS = ("acc", "drho", "dx_xsph", "mu_max", "c", "wall_acc")
 
 
 def stable_time_step(case: Case) -> float:
@@ -87,6 +94,18 @@ class LeakCounter:
         spilled = self.spilled[s.pid[fluid]]
         return int(np.count_nonzero(outside & ~spilled)), int(np.count_nonzero(outside & spilled))
 
+    def leaked(self) -> tuple[int, str]:
+        """(count, "particle ID at (x, y) m" of the first) of the fluid particles that leaked."""
+        e = self.engine
+        s = e.state
+        fluid = np.nonzero(s.kind == FLUID)[0]
+        outside = ~e.tank.contains(e.to_tank_frame(s.x[fluid]), margin=-e.case.first_layer_offset())
+        leaked = fluid[outside & ~self.spilled[s.pid[fluid]]]
+        if not leaked.size:
+            return 0, ""
+        k = leaked[0]
+        return int(leaked.size), f"particle {int(s.pid[k])} at ({s.x[k, 0]:.4g}, {s.x[k, 1]:.4g}) m"
+
 
 def _warm_up(engine: Engine, probes: ProbeSet) -> float:
     """Compile (or load from cache) every Numba kernel without changing the state [s]."""
@@ -113,74 +132,231 @@ def _warm_up(engine: Engine, probes: ProbeSet) -> float:
     return time.perf_counter() - start
 
 
+@dataclass
+class _Loop:
+    """The time loop's own state (what a checkpoint keeps besides the arrays)."""
+
+    t: float = 0.0
+    steps: int = 0
+    next_probe: float = 0.0
+    next_snap: float = 0.0
+    next_checkpoint: float = math.inf
+    dt_min: float = math.inf
+    dt_max: float = 0.0
+    wall_before: float = 0.0        # wall seconds of the segments before a resume
+    compile_seconds: float = 0.0
+    dropped: int = 0                # escaped particles removed (output.drop_escaped)
+    resumed_at: list = field(default_factory=list)
+    times: list = field(default_factory=list)
+    rows: list = field(default_factory=list)
+    force_rows: list = field(default_factory=list)
+
+    SCALARS = ("t", "steps", "next_probe", "next_snap", "next_checkpoint", "dt_min", "dt_max",
+               "wall_before", "compile_seconds", "dropped", "resumed_at")
+
+
+class _StopRequest:
+    """SIGINT / SIGTERM during a run: finish the step, write a checkpoint and the outputs, stop.
+    A second signal interrupts at once (the last checkpoint stays)."""
+
+    def __init__(self):
+        self.signum = None
+        self.previous = {}
+
+    def __enter__(self):
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self.previous[sig] = signal.signal(sig, self._handler)
+            except ValueError:  # not the main thread (a Dask worker): no handler
+                pass
+        return self
+
+    def _handler(self, signum, frame):
+        if self.signum is not None:
+            raise KeyboardInterrupt
+        self.signum = signum
+
+    def __exit__(self, *exc):
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
+        return False
+
+
+def _checkpoint_arrays(engine: Engine, integrator, leaks: "LeakCounter", loop: _Loop,
+                       probes: ProbeSet, forces) -> dict[str, np.ndarray]:
+    s = engine.state
+    arrays = {f"state.{f.name}": getattr(s, f.name) for f in fields(s)}
+    for name in ENGINE_ARRAYS:
+        arrays[f"engine.{name}"] = getattr(engine, name)
+    if engine.extrapolate_walls:
+        arrays["engine.v_visc"] = engine.v_visc
+    for name in integrator.per_particle:
+        arrays[f"integrator.{name}"] = getattr(integrator, name)
+    arrays["leaks.spilled"] = leaks.spilled
+    arrays["probes.times"] = np.asarray(loop.times, float)
+    arrays["probes.rows"] = np.asarray(loop.rows, float).reshape(len(loop.times), len(probes.names))
+    if forces is not None:
+        arrays["forces.rows"] = np.asarray(loop.force_rows, float).reshape(len(loop.force_rows), len(forces.names))
+    return arrays
+
+
+def _checkpoint_meta(engine: Engine, integrator, loop: _Loop, wall: float, snapshots: int,
+                     digest: str) -> dict:
+    meta = {name: getattr(loop, name) for name in _Loop.SCALARS}
+    meta = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in meta.items()}
+    meta["wall_before"] = loop.wall_before + wall
+    meta.update(config=digest, version=__version__, snapshots=snapshots, n=engine.state.n,
+                steps_since_sort=engine.steps_since_sort, kin_time=engine.kin_time,
+                grid_radius=engine.grid.size * engine.grid.reach, grid_cells=[engine.grid.ncx, engine.grid.ncy],
+                integrator=type(integrator).__name__,
+                integrator_scalars={k: getattr(integrator, k) for k in ("dt_prev", "started")
+                                    if hasattr(integrator, k)})
+    return meta
+
+
+def _restore(engine: Engine, integrator, leaks: "LeakCounter", loop: _Loop, meta: dict,
+             arrays: dict[str, np.ndarray], probes: ProbeSet, forces) -> None:
+    """Put a checkpoint's state back (after the warm-up, which evaluates the rates)."""
+    s = engine.state
+    for f in fields(s):
+        setattr(s, f.name, np.ascontiguousarray(arrays[f"state.{f.name}"]))
+    for name in ENGINE_ARRAYS:
+        setattr(engine, name, np.ascontiguousarray(arrays[f"engine.{name}"]))
+    engine.v_visc = np.ascontiguousarray(arrays["engine.v_visc"]) if engine.extrapolate_walls else s.v
+    n = s.n
+    engine._pair_work = np.zeros((n, 2))
+    if engine.summation:
+        engine._rho_work = np.zeros(n)
+    for name in integrator.per_particle:
+        setattr(integrator, name, np.ascontiguousarray(arrays[f"integrator.{name}"]))
+    if hasattr(integrator, "h_half") and not integrator.variable_h:
+        integrator.h_half = s.h
+    for key, value in meta["integrator_scalars"].items():
+        setattr(integrator, key, value)
+    engine.steps_since_sort = int(meta["steps_since_sort"])
+    if abs(meta["grid_radius"] - engine.grid.size * engine.grid.reach) > 1e-12 * meta["grid_radius"]:
+        engine.grid = engine._make_grid(radius=meta["grid_radius"] / engine.grid.reach)
+    engine.grid.build(s.x)
+    engine.kin_time = float(meta["kin_time"])
+    if engine.motion.moves:
+        engine.kin = engine.motion.at(engine.kin_time)
+    leaks.spilled = np.array(arrays["leaks.spilled"], bool)
+    for name in _Loop.SCALARS:
+        value = meta[name]
+        setattr(loop, name, math.inf if value is None and name in ("dt_min", "next_checkpoint") else value)
+    loop.times = [float(v) for v in arrays["probes.times"]]
+    loop.rows = [list(r) for r in arrays["probes.rows"]]
+    loop.force_rows = [list(r) for r in arrays["forces.rows"]] if forces is not None else []
+    loop.resumed_at = [*loop.resumed_at, loop.t]
+
+
 def run(case: Case, out_dir: str | Path | None = None, progress: bool | None = None,
-        console=None) -> RunResult:
+        console=None, resume: bool = False) -> RunResult:
     """Run a case to ``case.time.end``; write the output folder if ``out_dir`` is given.
 
-    Raises :class:`RunFailed` after writing everything gathered so far when the run blows up.
+    ``resume``: continue the run in ``out_dir`` from its newest checkpoint (the case must be
+    the one in its ``config.toml``).  Raises :class:`RunFailed` after writing everything
+    gathered so far when the run blows up; an interrupted run (SIGINT/SIGTERM) writes a
+    checkpoint and its outputs and returns with status "interrupted".
     """
     out = Path(out_dir) if out_dir is not None else None
+    config_text = case_to_toml(case)
+    digest = config_digest(config_text)
+    checkpoint = None
+    if resume:
+        if out is None:
+            raise CheckpointError("--resume needs the run's output folder")
+        path, meta, arrays = latest_checkpoint(out)
+        if meta.get("config") != digest:
+            raise CheckpointError(f"--resume: the checkpoint {path.name} belongs to another configuration "
+                                  f"than {out / 'config.toml'}")
+        checkpoint = (meta, arrays)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "config.toml", case_to_toml(case))
+        atomic_write_text(out / "config.toml", config_text)
     show = case.output.progress if progress is None else progress
+    output = case.output
 
     engine = Engine(case)
     integrator = INTEGRATORS[case.time.integrator](engine)
     probes = ProbeSet(engine)
-    forces = ForceSet(engine) if case.output.forces else None
-    compile_seconds = _warm_up(engine, probes)
+    forces = ForceSet(engine) if output.forces else None
+    loop = _Loop()
+    loop.compile_seconds = _warm_up(engine, probes)
     if forces is not None:
         forces.sample()
+    leaks = LeakCounter(engine)
+    if checkpoint is not None:
+        _restore(engine, integrator, leaks, loop, *checkpoint, probes, forces)
+    elif output.checkpoint_interval > 0:
+        loop.next_checkpoint = output.checkpoint_interval
 
     writer = None
-    if out is not None and case.output.snapshots:
-        writer = SnapshotWriter(out / "snapshots.h5", {"case": case.case.name, "version": __version__})
+    if out is not None and output.snapshots:
+        writer = SnapshotWriter(out / "snapshots.h5", {"case": case.case.name, "version": __version__},
+                                keep_first=checkpoint[0]["snapshots"] if checkpoint else None)
 
-    t, steps = 0.0, 0
     end = case.time.end
-    next_probe, next_snap = 0.0, 0.0
-    times: list[float] = []
-    rows: list[list[float]] = []
-    force_rows: list[list[float]] = []
     status, error = "completed", None
-    dt_min, dt_max = math.inf, 0.0
-    leaks = LeakCounter(engine)
-    bar = _Progress(end, engine.state.n, console) if show else None
+    last_checkpoint = None
+    bar = _Progress(end, engine.state.n, console, start=loop.t, steps=loop.steps) if show else None
     wall_start = time.perf_counter()
+    last_checkpoint_wall = wall_start
+
+    def save_checkpoint():
+        nonlocal last_checkpoint, last_checkpoint_wall
+        if out is None:
+            return
+        if writer is not None:
+            writer.file.flush()
+        meta = _checkpoint_meta(engine, integrator, loop, time.perf_counter() - wall_start,
+                                writer.count if writer is not None else 0, digest)
+        last_checkpoint = write_checkpoint(out, meta, _checkpoint_arrays(engine, integrator, leaks, loop,
+                                                                         probes, forces), output.checkpoint_keep)
+        last_checkpoint_wall = time.perf_counter()
+
     try:
-        while True:
-            if t >= next_probe - 1e-12:
-                engine.grid.build(engine.state.x)
-                times.append(t)
-                rows.append(probes.sample())
-                if forces is not None:
-                    force_rows.append(forces.sample())
-                next_probe += case.output.probe_interval
-            if writer is not None and t >= next_snap - 1e-12:
-                writer.write(t, engine.state, engine.kin, engine.pivot)
-                next_snap += case.time.output_interval
-            if t >= end - 1e-12:
-                break
-            dt = integrator.step(t)
-            if dt <= 0.0 or not math.isfinite(dt):
-                raise RunFailed(f"time step collapsed to {dt:g} s at t = {t:.5g} s; the flow has "
-                                "blown up: try a larger sound speed or a smaller time.cfl")
-            t += dt
-            steps += 1
-            dt_min, dt_max = min(dt_min, dt), max(dt_max, dt)
-            if steps % 20 == 0:
-                leaks.update()
-                problem = engine.check_health()
-                if problem:
-                    raise RunFailed(f"blow-up at t = {t:.5g} s after {steps} steps: {problem}; try "
-                                    "a smaller time.dt or time.cfl, or a larger fluid.sound_speed")
-            if bar is not None and steps % 10 == 0:
-                bar.update(t, steps)
+        with _StopRequest() as stop:
+            while True:
+                t = loop.t
+                if t >= loop.next_probe - 1e-12:
+                    engine.grid.build(engine.state.x)
+                    loop.times.append(t)
+                    loop.rows.append(probes.sample())
+                    if forces is not None:
+                        loop.force_rows.append(forces.sample())
+                    loop.next_probe += output.probe_interval
+                if writer is not None and t >= loop.next_snap - 1e-12:
+                    writer.write(t, engine.state, engine.kin, engine.pivot)
+                    loop.next_snap += case.time.output_interval
+                if t >= end - 1e-12:
+                    break
+                dt = integrator.step(t)
+                if dt <= 0.0 or not math.isfinite(dt):
+                    raise RunFailed(f"time step collapsed to {dt:g} s at t = {t:.5g} s; the flow has "
+                                    "blown up: try a larger sound speed or a smaller time.cfl")
+                loop.t = t + dt
+                loop.steps += 1
+                loop.dt_min, loop.dt_max = min(loop.dt_min, dt), max(loop.dt_max, dt)
+                if loop.steps % 20 == 0:
+                    _check(engine, leaks, loop)
+                if bar is not None and loop.steps % 10 == 0:
+                    bar.update(loop.t, loop.steps)
+                now = time.perf_counter()
+                if stop.signum is not None:
+                    save_checkpoint()
+                    name = signal.Signals(stop.signum).name
+                    status, error = "interrupted", f"interrupted ({name}) at t = {loop.t:.5g} s"
+                    break
+                if loop.t >= loop.next_checkpoint - 1e-12 or (
+                        output.checkpoint_wall_interval > 0 and now - last_checkpoint_wall >= output.checkpoint_wall_interval):
+                    save_checkpoint()
+                    while loop.next_checkpoint <= loop.t + 1e-12:
+                        loop.next_checkpoint += output.checkpoint_interval
     except RunFailed as err:
         status, error = "failed", str(err)
     except KeyboardInterrupt:
-        status, error = "interrupted", f"interrupted by the user at t = {t:.5g} s"
+        status, error = "interrupted", f"interrupted at t = {loop.t:.5g} s"
     finally:
         wall = time.perf_counter() - wall_start
         if bar is not None:
@@ -188,12 +364,15 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool | None = N
         if writer is not None:
             writer.close()
 
+    t, steps = loop.t, loop.steps
+    times, rows, force_rows = loop.times, loop.rows, loop.force_rows
     s = engine.state
     leaked, spilled = leaks.counts()
     probe_data = {"time": np.asarray(times)}
     values = np.asarray(rows, float).reshape(len(times), len(probes.names))
     for k, name in enumerate(probes.names):
         probe_data[name] = values[:, k]
+    wall_total = loop.wall_before + wall
     summary = {
         "case": case.case.name,
         "status": status,
@@ -201,6 +380,8 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool | None = N
         "version": __version__,
         "platform": f"{platform.python_implementation()} {platform.python_version()} on "
                     f"{platform.system()} {platform.machine()}",
+        "versions": _versions(),
+        "threads": numba.get_num_threads(),
         "particles_fluid": s.n_fluid,
         "particles_boundary": s.n_wall,
         "boundary": case.sph.boundary,
@@ -208,20 +389,27 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool | None = N
         "integrator": case.time.integrator,
         "simulated_seconds": t,
         "steps": steps,
-        "dt_min": dt_min if steps else None,
-        "dt_max": dt_max if steps else None,
-        "wall_seconds": wall,
-        "compile_seconds": compile_seconds,
-        "particle_steps_per_second": s.n * steps / wall if wall > 0 and steps else 0.0,
+        "dt_min": loop.dt_min if steps else None,
+        "dt_max": loop.dt_max if steps else None,
+        "wall_seconds": wall_total,
+        "compile_seconds": loop.compile_seconds,
+        "particle_steps_per_second": s.n * steps / wall_total if wall_total > 0 and steps else 0.0,
         "leaked_particles": leaked,
         "spilled_particles": spilled,
+        "dropped_particles": loop.dropped,
         "probe_max": {name: float(np.max(values[:, k])) if len(times) else None
                       for k, name in enumerate(probes.names)},
         "probe_max_time": {name: float(times[int(np.argmax(values[:, k]))]) if len(times) else None
                            for k, name in enumerate(probes.names)},
+        "resumed_at": loop.resumed_at,
     }
+    if last_checkpoint is not None or (out is not None and (out / "checkpoints").is_dir()):
+        newest = sorted((out / "checkpoints").glob("checkpoint-*.npz"))
+        summary["checkpoint"] = str(newest[-1].relative_to(out)) if newest else None
+    if writer is not None and writer.lost:
+        summary["snapshots_lost_before"] = loop.resumed_at[-1]
     threshold = impact_threshold(case)
-    events = {name: impacts(probe_data["time"], probe_data[name], threshold, case.output.impact_separation)
+    events = {name: impacts(probe_data["time"], probe_data[name], threshold, output.impact_separation)
               for probe, name in zip(case.probe, probes.names) if probe.type == "pressure"}
     summary["impact_threshold"] = threshold
     summary["impacts"] = {name: len(ev) for name, ev in events.items()}
@@ -238,12 +426,49 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool | None = N
         if forces is not None:
             write_probes_csv(out / "forces.csv", forces.names, times, force_rows)
         write_impacts_csv(out / "impacts.csv", events, threshold)
-        if case.output.plots:
+        if output.plots:
             write_plots(out, case, engine, probe_data, events)
         write_json(out / "summary.json", summary)
     if status == "failed":
         raise RunFailed(error)
     return result
+
+
+def _check(engine: Engine, leaks: "LeakCounter", loop: _Loop) -> None:
+    """The blow-up checks every 20 steps; raises :class:`RunFailed` with a diagnosis."""
+    out = engine.case.output
+    at = f"at t = {loop.t:.5g} s after {loop.steps} steps"
+    problem = engine.check_health()
+    if problem:
+        raise RunFailed(f"blow-up {at}: {problem}; try a smaller time.dt or time.cfl, or a larger "
+                        "fluid.sound_speed")
+    escaped = engine.escaped()
+    if escaped.size:
+        s = engine.state
+        first = escaped[0]
+        where = (f"{escaped.size} fluid particle(s) left the simulation box "
+                 f"[{engine.box()[0]:.4g}, {engine.box()[1]:.4g}] × [{engine.box()[2]:.4g}, {engine.box()[3]:.4g}] m "
+                 f"(first: particle {int(s.pid[first])} at ({s.x[first, 0]:.4g}, {s.x[first, 1]:.4g}) m")
+        if not out.drop_escaped or not np.all(np.isfinite(s.x[escaped])):
+            raise RunFailed(f"blow-up {at}: {where}); try a smaller time.cfl, a larger fluid.sound_speed, "
+                            "more wall layers (particles.boundary_layers), or output.drop_escaped = true "
+                            "to remove such particles and go on")
+        engine.remove_particles(escaped)
+        loop.dropped += int(escaped.size)
+    leaks.update()
+    leaked, where = leaks.leaked()
+    n_fluid = max(engine.state.n_fluid, 1)
+    if leaked > out.max_leaked_fraction * n_fluid:
+        raise RunFailed(f"{leaked} fluid particles crossed a wall {at} (more than output.max_leaked_fraction = "
+                        f"{out.max_leaked_fraction:g} of {n_fluid}; first: {where}); try more wall layers "
+                        "(particles.boundary_layers), another sph.boundary, or a smaller time.cfl")
+
+
+def _versions() -> dict[str, str]:
+    import h5py
+
+    return {"python": platform.python_version(), "numpy": np.__version__, "numba": numba.__version__,
+            "h5py": h5py.__version__}
 
 
 def impact_threshold(case: Case) -> float:
@@ -282,7 +507,7 @@ def write_plots(out: Path, case: Case, engine: Engine, probe_data: dict, events:
 class _Progress:
     """A rich progress bar over simulated time with particle-steps per second."""
 
-    def __init__(self, end: float, n: int, console=None):
+    def __init__(self, end: float, n: int, console=None, start: float = 0.0, steps: int = 0):
         from rich.progress import (BarColumn, Progress, TextColumn, TimeElapsedColumn,
                                    TimeRemainingColumn)
 
@@ -295,11 +520,12 @@ class _Progress:
                                  TimeElapsedColumn(), TimeRemainingColumn(), console=console,
                                  transient=False)
         self.progress.start()
-        self.task = self.progress.add_task("run", total=end, t=0.0, steps=0, rate="-")
+        self.task = self.progress.add_task("run", total=end, completed=start, t=start, steps=steps, rate="-")
+        self.steps0 = steps  # a resumed run's rate counts its own steps
 
     def update(self, t: float, steps: int) -> None:
         elapsed = time.perf_counter() - self.start
-        rate = f"{self.n * steps / elapsed:.3g}" if elapsed > 0 else "-"
+        rate = f"{self.n * (steps - self.steps0) / elapsed:.3g}" if elapsed > 0 else "-"
         self.progress.update(self.task, completed=t, t=t, steps=steps, rate=rate)
 
     def close(self) -> None:

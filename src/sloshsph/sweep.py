@@ -32,6 +32,8 @@ column name picks one):
 * ``impulse.<probe>`` — pressure impulse ∫p dt of that probe's largest impact [Pa·s]
   (Peregrine 2003; impacts as in ``impacts.csv``, 0 without one);
 * ``max_elevation.<gauge>`` — highest free surface at an elevation gauge [m];
+* ``max_rise.<gauge>`` — that height less the gauge's reading at t = 0 (the run-up above the
+  still water) [m], the response a resonance map compares across fill depths;
 * ``max_force.<body>`` — largest |F| = sqrt(Fx² + Fy²) of the fluid on the tank or a baffle
   (``tank``, ``baffle0`` …) [N/m];
 * ``leaked_particles``, ``spilled_particles``, ``wall_seconds``, ``steps``, ``particles``.
@@ -58,15 +60,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import tomllib
+
 import numpy as np
 
 from .config import CaseError, load_case_dict, resolve_case, set_path
 from .io import atomic_write_text
-
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib
 
 
 class StudyError(CaseError):
@@ -74,11 +73,11 @@ class StudyError(CaseError):
 
 
 # metric groups → how to read them from a finished run (see the module docstring)
-METRIC_GROUPS = ("peak", "impulse", "max_elevation", "max_force")
+METRIC_GROUPS = ("peak", "impulse", "max_elevation", "max_rise", "max_force")
 METRIC_SCALARS = ("leaked_particles", "spilled_particles", "wall_seconds", "steps", "particles")
 METRIC_ALIASES = {"leaked": "leaked_particles", "wall_time": "wall_seconds", "spilled": "spilled_particles"}
 STUDY_KEYS = {"base", "grid", "zip", "set", "metrics", "name", "description"}
-DEFAULT_METRICS = ["peak", "impulse", "max_elevation", "max_force", "leaked_particles", "wall_seconds"]
+DEFAULT_METRICS = ["peak", "impulse", "max_elevation", "max_rise", "max_force", "leaked_particles", "wall_seconds"]
 RUN_FILE = "run.json"
 
 
@@ -220,7 +219,7 @@ def expand_metrics(requested: Any, cases: list) -> list[str]:
     if not isinstance(requested, list) or not requested or not all(isinstance(m, str) for m in requested):
         raise StudyError("study.metrics: expected a non-empty list of metric names, "
                          f"e.g. {DEFAULT_METRICS}")
-    available = {"peak": set(), "impulse": set(), "max_elevation": set(), "max_force": set()}
+    available = {"peak": set(), "impulse": set(), "max_elevation": set(), "max_rise": set(), "max_force": set()}
     for case in cases:
         for probe in case.probe:
             if probe.type == "pressure":
@@ -228,6 +227,7 @@ def expand_metrics(requested: Any, cases: list) -> list[str]:
                 available["impulse"].add(probe.name)
             elif probe.type == "elevation":
                 available["max_elevation"].add(probe.name)
+                available["max_rise"].add(probe.name)
         if case.output.forces:
             available["max_force"].update(["tank", *(f"baffle{k}" for k in range(len(case.baffle)))])
     ordered = {g: _ordered(cases, g, available[g]) for g in available}
@@ -258,7 +258,7 @@ def _ordered(cases, group, names):
         if group == "max_force":
             items = ["tank", *(f"baffle{k}" for k in range(len(case.baffle)))] if case.output.forces else []
         else:
-            kind = "elevation" if group == "max_elevation" else "pressure"
+            kind = "elevation" if group in ("max_elevation", "max_rise") else "pressure"
             items = [p.name for p in case.probe if p.type == kind]
         seen += [i for i in items if i in names and i not in seen]
     return seen
@@ -283,6 +283,9 @@ def metrics_of(result, columns: list[str]) -> dict[str, float]:
             value = max(events, key=lambda e: e["peak"])["impulse"] if events else 0.0
         elif group == "max_elevation":
             value = s["probe_max"].get(item)
+        elif group == "max_rise" and item in result.probes and len(result.probes[item]):
+            series = result.probes[item]
+            value = float(np.max(series) - series[0])
         elif group == "max_force" and result.forces:
             fx, fy = result.forces.get(f"{item}_fx"), result.forces.get(f"{item}_fy")
             if fx is not None:

@@ -23,6 +23,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -34,7 +35,7 @@ from sloshsph.sweep import Study, load_study, metrics_of, run_study
 TINY = """
 [study]
 base = "kishev-2006"
-metrics = ["peak", "impulse", "max_elevation", "max_force", "leaked", "wall_time"]
+metrics = ["peak", "impulse", "max_elevation", "max_rise", "max_force", "leaked", "wall_time"]
 {tables}
 [study.set]
 "particles.dx" = 0.02
@@ -95,8 +96,11 @@ def test_grid_on_a_local_cluster_equals_the_runs_one_by_one(tmp_path):
     _assert_equal_to(rows, _one_by_one(study), study)
     # the varied values in their columns; each run wrote its own folder
     assert [float(r["fill.0.depth"]) for r in rows] == [0.09, 0.12, 0.09, 0.12]
-    for spec in study.runs:
-        assert (tmp_path / "out" / "runs" / spec.name / "probes.csv").is_file()
+    for spec, row in zip(study.runs, rows):
+        probes = np.genfromtxt(tmp_path / "out" / "runs" / spec.name / "probes.csv", delimiter=",", names=True)
+        eta = probes["eta_left"]  # the run-up: highest reading less the first (6 digits in the CSV)
+        assert float(row["max_rise.eta_left"]) == pytest.approx(eta.max() - eta[0], abs=2e-6)
+        assert float(row["max_elevation.eta_left"]) == pytest.approx(eta.max(), rel=1e-5)
     pytest.importorskip("pyarrow")
     import pyarrow.parquet as pq
 

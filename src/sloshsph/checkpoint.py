@@ -1,0 +1,87 @@
+"""Checkpoints: everything a run needs to go on exactly where it stopped.
+
+A checkpoint is one ``.npz`` file in ``OUT/checkpoints/`` (``checkpoint-<steps>.npz``) holding
+the particle arrays in their current (cell-sorted) order, the rates the next step starts from,
+the integrator's half-step arrays, the probe, force and leak histories so far, and a JSON
+record of the loop's scalars (time, step count, next output times, Δt bounds, timers).  It is
+written to a temporary name, flushed to disk (fsync) and renamed, so a checkpoint is complete
+or absent; the newest ``keep`` are kept.
+
+Restoring the arrays in their stored order, with the same sort counter and grid, makes the
+continued run repeat the operations of an uninterrupted one: the same thread count gives the
+same state to the last bit.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+FORMAT = 1
+FOLDER = "checkpoints"
+
+
+class CheckpointError(ValueError):
+    """No usable checkpoint, or one that belongs to another run."""
+
+
+def config_digest(config_text: str) -> str:
+    return hashlib.sha1(config_text.encode()).hexdigest()[:16]
+
+
+def write_checkpoint(out: Path, meta: dict, arrays: dict[str, np.ndarray], keep: int) -> Path:
+    folder = out / FOLDER
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"checkpoint-{int(meta['steps']):010d}.npz"
+    tmp = path.with_name(path.name + ".tmp")
+    record = json.dumps({"format": FORMAT, **meta}).encode()
+    with open(tmp, "wb") as handle:
+        np.savez(handle, _meta=np.frombuffer(record, np.uint8), **arrays)
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(tmp, path)
+    _fsync_dir(folder)
+    for old in sorted(folder.glob("checkpoint-*.npz"))[:-keep]:
+        old.unlink(missing_ok=True)
+    return path
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def read_checkpoint(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {key: data[key] for key in data.files if key != "_meta"}
+        meta = json.loads(bytes(data["_meta"]).decode())
+    if meta.get("format") != FORMAT:
+        raise CheckpointError(f"{path}: checkpoint format {meta.get('format')} (this version reads {FORMAT})")
+    return meta, arrays
+
+
+def latest_checkpoint(out: Path) -> tuple[Path, dict, dict[str, np.ndarray]]:
+    """The newest readable checkpoint in ``out``; CheckpointError when there is none."""
+    folder = out / FOLDER
+    candidates = sorted(folder.glob("checkpoint-*.npz"), reverse=True) if folder.is_dir() else []
+    for path in candidates:
+        try:
+            meta, arrays = read_checkpoint(path)
+        except (OSError, ValueError, KeyError):
+            continue  # unreadable: try the one before
+        return path, meta, arrays
+    raise CheckpointError(f"--resume: no checkpoint in {out / FOLDER}/ (a run writes one every "
+                          "output.checkpoint_wall_interval seconds, every output.checkpoint_interval "
+                          "simulated seconds, and when it is interrupted)")
