@@ -1,4 +1,5 @@
-"""Command line: ``sloshsph cases | run | show-config | compare | validate | sweep``.
+"""Command line: ``sloshsph cases | run | show-config | compare | validate | sweep | plot | animate |
+vtk``.
 
 Exit status: 0 success, 1 the simulation failed (blow-up; outputs so far are kept), 2 bad
 input (the message names the key), 130 interrupted.
@@ -108,15 +109,10 @@ def _resumed_case(folder: Path, case, set_, dx, end_time, output):
                         "are not taken")
     if output is not None and output.resolve() != folder.resolve():
         raise CaseError("--resume: the run continues in its own folder; leave out -o")
-    config = folder / "config.toml"
-    if not config.is_file():
-        raise CaseError(f"--resume: {config} not found (not a sloshsph output folder?)")
-    import tomllib
-
     try:
-        resolved = resolve_case(tomllib.loads(config.read_text(encoding="utf-8")))
-    except tomllib.TOMLDecodeError as err:
-        raise CaseError(f"--resume: {config} is not valid TOML: {err}") from None
+        resolved = _folder_case(folder)
+    except CaseError as err:
+        raise CaseError(f"--resume: {err}") from None
     if case is not None and case_to_toml(resolve_case(case)) != case_to_toml(resolved):
         raise CaseError(f"--resume: {case!r} is not the case of the run in {folder}; leave the case out")
     return resolved, folder
@@ -265,6 +261,87 @@ def _print_study(spec, outcome) -> None:
     note = f", {len(outcome.skipped)} already complete" if outcome.skipped else ""
     console.print(f"{done} run(s) in {outcome.wall_seconds:.1f} s{note}; results: {outcome.out / 'results.csv'}"
                   + "".join(f"  figure: {f}" for f in outcome.figures), highlight=False)
+
+
+def _folder_case(folder: Path):
+    """The resolved case of a run folder (its config.toml, as written by the run)."""
+    import tomllib
+
+    config = folder / "config.toml"
+    if not config.is_file():
+        raise CaseError(f"{folder}: no config.toml (not a sloshsph output folder?)")
+    try:
+        return resolve_case(tomllib.loads(config.read_text(encoding="utf-8")))
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(f"{config} is not valid TOML: {err}") from None
+
+
+@app.command("plot")
+def plot_command(folder: Path = typer.Argument(..., help="a run's output folder")) -> None:
+    """Draw a run's figures again: particles by pressure and by speed, probe histories with
+    impacts marked and reference data, the report."""
+    from .export import write_report
+    from .simulation import redraw
+
+    try:
+        case = _folder_case(folder)
+    except CaseError as err:
+        _fail(str(err))
+    paths = redraw(folder, case)
+    if (folder / "summary.json").is_file():
+        paths.append(write_report(folder))
+    for path in paths:
+        out_console.print(str(path))
+
+
+@app.command("animate")
+def animate_command(folder: Path = typer.Argument(..., help="a run's output folder"),
+                    output: Optional[Path] = typer.Option(None, "-o", "--output",
+                                                          help="file, .mp4 or .gif (default FOLDER/animation.mp4)"),
+                    fps: float = typer.Option(20.0, "--fps", min=0.1, help="frames per second (one frame per snapshot)"),
+                    field: str = typer.Option("pressure", "--field", help="colour by pressure or speed")) -> None:
+    """An animation of the flow (MP4 or GIF) with the moving tank and a time stamp."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from .export import animate
+
+    if field not in ("pressure", "speed"):
+        _fail(f"--field: {field!r} is neither pressure nor speed")
+    try:
+        case = _folder_case(folder)
+    except CaseError as err:
+        _fail(str(err))
+    if not (folder / "snapshots.h5").is_file():
+        _fail(f"{folder}: no snapshots.h5 (the run had output.snapshots = false, or has not ended)")
+    target = output if output is not None else folder / "animation.mp4"
+    if target.suffix.lower() not in (".mp4", ".gif"):
+        _fail(f"--output: {target.name}: the animation is written as .mp4 or .gif")
+    if target.suffix.lower() == ".mp4":
+        import importlib.util
+
+        if importlib.util.find_spec("imageio_ffmpeg") is None:
+            _fail("--output: MP4 needs imageio-ffmpeg (pip install sloshsph[video]); or give -o FILE.gif")
+    with Progress(TextColumn("[bold]frames"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                  console=console) as bar:
+        task = bar.add_task("frames", total=None)
+        path = animate(folder, case, target, fps=fps, field=field,
+                       progress=lambda i, n: bar.update(task, completed=i, total=n))
+    out_console.print(str(path))
+
+
+@app.command("vtk")
+def vtk_command(folder: Path = typer.Argument(..., help="a run's output folder")) -> None:
+    """Write the snapshots as ParaView files (particles.pvd, outline.pvd, vtk/*.vtp)."""
+    from .export import write_vtk
+
+    try:
+        case = _folder_case(folder)
+    except CaseError as err:
+        _fail(str(err))
+    path = write_vtk(folder, case)
+    if path is None:
+        _fail(f"{folder}: no snapshots.h5 to convert")
+    out_console.print(f"{path}  {folder / 'outline.pvd'}")
 
 
 def _print_summary(summary: dict, out: Path) -> None:

@@ -241,6 +241,8 @@ class OutputSection(_Section):
     probe_interval: float = Field(1.0e-3, gt=0, description="probe sampling interval [s] (1 kHz)")
     snapshots: bool = Field(True, description="write particle snapshots to snapshots.h5")
     plots: bool = Field(True, description="write PNG plots at the end of the run")
+    vtk: bool = Field(True, description="write the snapshots as ParaView files (particles.pvd, vtk/*.vtp)")
+    report: bool = Field(True, description="write report.html (summary, figures, configuration) at the end")
     progress: bool = Field(True, description="show a progress bar")
     impact_threshold: Union[Auto, Annotated[float, Field(gt=0)]] = Field(
         "auto", description='pressure [Pa] above which a transducer records an impact in '

@@ -25,12 +25,20 @@ def pressure_scale(case) -> tuple[float, float]:
     return 0.0, 1.5 * top
 
 
-def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray, count: int = 4) -> None:
-    """Up to ``count`` snapshots, evenly spread in time, fluid coloured by pressure."""
+def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray, count: int = 4,
+                   field: str = "pressure") -> None:
+    """Up to ``count`` snapshots, evenly spread in time, fluid coloured by pressure (scale
+    :func:`pressure_scale`) or by speed |v| (``field="speed"``, scale 0 … sqrt(2gH),
+    :func:`sloshsph.export.speed_scale`)."""
     if not snapshots:
         return
     picks = np.unique(np.linspace(0, len(snapshots) - 1, min(count, len(snapshots))).round().astype(int))
-    vmin, vmax = pressure_scale(case)
+    if field == "speed":
+        from .export import speed_scale
+
+        vmin, vmax, cmap, label = 0.0, speed_scale(case), "viridis", "speed |v| [m/s]"
+    else:
+        (vmin, vmax), cmap, label = pressure_scale(case), "jet", "pressure [Pa]"
     lo, hi = outline.min(axis=0), outline.max(axis=0)
     width, height = hi - lo
     aspect = width / height
@@ -47,8 +55,9 @@ def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray,
         fluid = snap["kind"] == 0
         walls = ~fluid
         ax.scatter(snap["x"][walls, 0], snap["x"][walls, 1], s=size * 0.6, c="0.45", linewidths=0)
-        sc = ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 1], s=size, c=snap["p"][fluid],
-                        cmap="jet", vmin=vmin, vmax=vmax, linewidths=0)
+        values = np.hypot(snap["v"][fluid, 0], snap["v"][fluid, 1]) if field == "speed" else snap["p"][fluid]
+        sc = ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 1], s=size, c=values,
+                        cmap=cmap, vmin=vmin, vmax=vmax, linewidths=0)
         closed = np.vstack([outline, outline[:1]])
         if "tank_offset" in snap:
             from .motion import Kinematics, transform
@@ -62,8 +71,9 @@ def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray,
         ax.set_xlabel("x [m]")
     for row in axes:
         row[0].set_ylabel("y [m]")
-    fig.colorbar(sc, ax=axes.ravel().tolist(), label="pressure [Pa]", shrink=0.9)
-    fig.suptitle(f"{case.case.name}: particles coloured by pressure ({case.sph.boundary} walls)", fontsize=11)
+    fig.colorbar(sc, ax=axes.ravel().tolist(), label=label, shrink=0.9)
+    fig.suptitle(f"{case.case.name}: particles coloured by {label.split(' [')[0]} ({case.sph.boundary} walls)",
+                 fontsize=11)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 

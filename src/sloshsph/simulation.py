@@ -8,8 +8,11 @@ Output folder of a run::
     impacts.csv     one row per pressure impact (peak, time, rise time, impulse, threshold)
     summary.json    counts, timings, leaks, probe maxima, status
     snapshots.h5    particle snapshots every time.output_interval
-    particles.png   particles coloured by pressure at a few times
-    probes.png      probe histories
+    particles.png   particles coloured by pressure at a few times (velocity.png: by speed)
+    probes.png      probe histories, impacts marked, reference data
+    particles.pvd   ParaView series of vtk/particles_*.vtp (outline.pvd: tank and baffles)
+    report.html     summary, figures and configuration in one file
+    checkpoints/    the newest checkpoints (sloshsph run --resume OUT)
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ from .config import Case, case_to_toml
 from .engine import Engine
 from .integrators import (INTEGRATORS, _advance_density, _drift, _kick, _leapfrog_finish,
                           _leapfrog_predict, _symplectic_density)
-from .io import SnapshotWriter, atomic_write_text, read_snapshots, write_json, write_probes_csv
+from .io import SnapshotWriter, atomic_write_text, read_probes_csv, read_snapshots, write_json, write_probes_csv
 from .probes import ForceSet, ProbeSet, impacts
 from .state import FLUID
 
@@ -427,8 +430,16 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool | None = N
             write_probes_csv(out / "forces.csv", forces.names, times, force_rows)
         write_impacts_csv(out / "impacts.csv", events, threshold)
         if output.plots:
-            write_plots(out, case, engine, probe_data, events)
+            write_plots(out, case, engine.tank.vertices, probe_data, events)
+        if output.vtk and writer is not None:
+            from .export import write_vtk
+
+            write_vtk(out, case)
         write_json(out / "summary.json", summary)
+        if output.report:
+            from .export import write_report
+
+            write_report(out)
     if status == "failed":
         raise RunFailed(error)
     return result
@@ -445,10 +456,11 @@ def _check(engine: Engine, leaks: "LeakCounter", loop: _Loop) -> None:
     escaped = engine.escaped()
     if escaped.size:
         s = engine.state
-        first = escaped[0]
+        listed = ", ".join(f"{int(s.pid[k])} at ({s.x[k, 0]:.4g}, {s.x[k, 1]:.4g}) m" for k in escaped[:5])
+        more = f" and {escaped.size - 5} more" if escaped.size > 5 else ""
         where = (f"{escaped.size} fluid particle(s) left the simulation box "
                  f"[{engine.box()[0]:.4g}, {engine.box()[1]:.4g}] × [{engine.box()[2]:.4g}, {engine.box()[3]:.4g}] m "
-                 f"(first: particle {int(s.pid[first])} at ({s.x[first, 0]:.4g}, {s.x[first, 1]:.4g}) m")
+                 f"(first: particle {listed}{more}")
         if not out.drop_escaped or not np.all(np.isfinite(s.x[escaped])):
             raise RunFailed(f"blow-up {at}: {where}); try a smaller time.cfl, a larger fluid.sound_speed, "
                             "more wall layers (particles.boundary_layers), or output.drop_escaped = true "
@@ -493,15 +505,33 @@ def write_impacts_csv(path: Path, events: dict, threshold: float) -> None:
     atomic_write_text(path, "\n".join(lines) + "\n")
 
 
-def write_plots(out: Path, case: Case, engine: Engine, probe_data: dict, events: dict | None = None) -> None:
+def write_plots(out: Path, case: Case, outline: np.ndarray, probe_data: dict, events: dict | None = None) -> list[Path]:
+    """particles.png (by pressure), velocity.png (by speed), probes.png (histories, impacts
+    marked, reference data where the case has them); the paths written."""
     from .plots import plot_probes, plot_snapshots
     from .reference import probe_references
 
+    written = []
     if (out / "snapshots.h5").exists():
-        plot_snapshots(out / "particles.png", read_snapshots(out / "snapshots.h5"), case,
-                       engine.tank.vertices)
+        snapshots = read_snapshots(out / "snapshots.h5")
+        plot_snapshots(out / "particles.png", snapshots, case, outline)
+        plot_snapshots(out / "velocity.png", snapshots, case, outline, field="speed")
+        written += [out / "particles.png", out / "velocity.png"]
     if case.probe:
         plot_probes(out / "probes.png", probe_data, case, probe_references(case), events)
+        written.append(out / "probes.png")
+    return written
+
+
+def redraw(out: Path, case: Case) -> list[Path]:
+    """The figures of a run folder from its files (``sloshsph plot``)."""
+    from .geometry import build_tank
+
+    probe_data = read_probes_csv(out / "probes.csv") if (out / "probes.csv").is_file() else {"time": np.zeros(0)}
+    threshold = impact_threshold(case)
+    events = {p.name: impacts(probe_data["time"], probe_data[p.name], threshold, case.output.impact_separation)
+              for p in case.probe if p.type == "pressure" and p.name in probe_data}
+    return write_plots(out, case, build_tank(case).vertices, probe_data, events)
 
 
 class _Progress:
