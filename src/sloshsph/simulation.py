@@ -446,7 +446,8 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool | None = N
 
 
 def _check(engine: Engine, leaks: "LeakCounter", loop: _Loop) -> None:
-    """The blow-up checks every 20 steps; raises :class:`RunFailed` with a diagnosis."""
+    """The blow-up checks (called every 20 steps; leaks every 200); raises :class:`RunFailed`
+    with a diagnosis."""
     out = engine.case.output
     at = f"at t = {loop.t:.5g} s after {loop.steps} steps"
     problem = engine.check_health()
@@ -468,6 +469,8 @@ def _check(engine: Engine, leaks: "LeakCounter", loop: _Loop) -> None:
         engine.remove_particles(escaped)
         loop.dropped += int(escaped.size)
     leaks.update()
+    if loop.steps % 200:
+        return  # the leak count (a point-in-polygon test of every particle) every 200 steps
     leaked, where = leaks.leaked()
     n_fluid = max(engine.state.n_fluid, 1)
     if leaked > out.max_leaked_fraction * n_fluid:
