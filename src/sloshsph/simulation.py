@@ -149,13 +149,14 @@ class _Loop:
     wall_before: float = 0.0        # wall seconds of the segments before a resume
     compile_seconds: float = 0.0
     dropped: int = 0                # escaped particles removed (output.drop_escaped)
+    spilled_out: int = 0            # spilled over the rim and fallen out of the box: removed
     resumed_at: list = field(default_factory=list)
     times: list = field(default_factory=list)
     rows: list = field(default_factory=list)
     force_rows: list = field(default_factory=list)
 
     SCALARS = ("t", "steps", "next_probe", "next_snap", "next_checkpoint", "dt_min", "dt_max",
-               "wall_before", "compile_seconds", "dropped", "resumed_at")
+               "wall_before", "compile_seconds", "dropped", "spilled_out", "resumed_at")
 
 
 class _StopRequest:
@@ -398,7 +399,7 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool | None = N
         "compile_seconds": loop.compile_seconds,
         "particle_steps_per_second": s.n * steps / wall_total if wall_total > 0 and steps else 0.0,
         "leaked_particles": leaked,
-        "spilled_particles": spilled,
+        "spilled_particles": spilled + loop.spilled_out,
         "dropped_particles": loop.dropped,
         "probe_max": {name: float(np.max(values[:, k])) if len(times) else None
                       for k, name in enumerate(probes.names)},
@@ -454,21 +455,28 @@ def _check(engine: Engine, leaks: "LeakCounter", loop: _Loop) -> None:
     if problem:
         raise RunFailed(f"blow-up {at}: {problem}; try a smaller time.dt or time.cfl, or a larger "
                         "fluid.sound_speed")
+    leaks.update()
     escaped = engine.escaped()
     if escaped.size:
         s = engine.state
-        listed = ", ".join(f"{int(s.pid[k])} at ({s.x[k, 0]:.4g}, {s.x[k, 1]:.4g}) m" for k in escaped[:5])
+        gone = leaks.spilled[s.pid[escaped]]
+        if np.any(gone):  # spilled over the rim of an open tank and fallen out of the box: lost water
+            engine.remove_particles(escaped[gone])
+            loop.spilled_out += int(np.count_nonzero(gone))
+            escaped = engine.escaped()
+    if escaped.size:
+        s = engine.state
+        listed = ", ".join(f"particle {int(s.pid[k])} at ({s.x[k, 0]:.4g}, {s.x[k, 1]:.4g}) m" for k in escaped[:5])
         more = f" and {escaped.size - 5} more" if escaped.size > 5 else ""
         where = (f"{escaped.size} fluid particle(s) left the simulation box "
                  f"[{engine.box()[0]:.4g}, {engine.box()[1]:.4g}] × [{engine.box()[2]:.4g}, {engine.box()[3]:.4g}] m "
-                 f"(first: particle {listed}{more}")
+                 f"({listed}{more}")
         if not out.drop_escaped or not np.all(np.isfinite(s.x[escaped])):
             raise RunFailed(f"blow-up {at}: {where}); try a smaller time.cfl, a larger fluid.sound_speed, "
                             "more wall layers (particles.boundary_layers), or output.drop_escaped = true "
                             "to remove such particles and go on")
         engine.remove_particles(escaped)
         loop.dropped += int(escaped.size)
-    leaks.update()
     if loop.steps % 200:
         return  # the leak count (a point-in-polygon test of every particle) every 200 steps
     leaked, where = leaks.leaked()

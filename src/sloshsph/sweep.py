@@ -18,6 +18,10 @@ A study file::
     [study.set]                      # fixed overrides of every run
     "time.end" = 4.0
 
+``metrics_from = 1.0`` in ``[study]`` takes the probe and force metrics over t ≥ 1 s only (the
+start-up of a weakly-compressible run rings acoustically for ~0.1 s, and that spike can be the
+largest pressure of a gently sloshing tank).
+
 Every run writes its own folder ``OUT/runs/run-NNNN`` (as ``sloshsph run`` does) and, last,
 ``run.json`` there (its parameters, status and metrics); a run is complete when that file says
 so, which is what ``--resume`` checks.  ``OUT/results.csv`` (and ``results.parquet`` when
@@ -76,7 +80,7 @@ class StudyError(CaseError):
 METRIC_GROUPS = ("peak", "impulse", "max_elevation", "max_rise", "max_force")
 METRIC_SCALARS = ("leaked_particles", "spilled_particles", "wall_seconds", "steps", "particles")
 METRIC_ALIASES = {"leaked": "leaked_particles", "wall_time": "wall_seconds", "spilled": "spilled_particles"}
-STUDY_KEYS = {"base", "grid", "zip", "set", "metrics", "name", "description"}
+STUDY_KEYS = {"base", "grid", "zip", "set", "metrics", "metrics_from", "name", "description"}
 DEFAULT_METRICS = ["peak", "impulse", "max_elevation", "max_rise", "max_force", "leaked_particles", "wall_seconds"]
 RUN_FILE = "run.json"
 
@@ -114,7 +118,8 @@ class Study:
     def fingerprint(self) -> str:
         """What must not change between a study and its ``--resume``."""
         return json.dumps({"base": self.base_data, "grid": self.grid, "zip": self.zipped,
-                           "set": self.fixed, "metrics": self.metrics}, sort_keys=True, default=str)
+                           "set": self.fixed, "metrics": self.metrics, "metrics_from": self.metrics_from},
+                          sort_keys=True, default=str)
 
 
 # --------------------------------------------------------------------------------------------
@@ -189,6 +194,10 @@ def load_study(source: str | Path) -> Study:
             where = ", ".join(f"{k} = {_label(v)}" for k, v in run.params.items())
             raise StudyError(f"{err} (study run {run.name}: {where})") from None
     study.metrics = expand_metrics(table.get("metrics", DEFAULT_METRICS), cases)
+    start = table.get("metrics_from", 0.0)
+    if isinstance(start, bool) or not isinstance(start, (int, float)) or not math.isfinite(start) or start < 0:
+        raise StudyError(f"study.metrics_from: expected a time ≥ 0 [s], got {start!r}")
+    study.metrics_from = float(start)
     return study
 
 
@@ -265,9 +274,12 @@ def _ordered(cases, group, names):
 
 
 # --------------------------------------------------------------------------------------------
-def metrics_of(result, columns: list[str]) -> dict[str, float]:
-    """The metric columns of one finished run (:class:`~sloshsph.simulation.RunResult`)."""
+def metrics_of(result, columns: list[str], start: float = 0.0) -> dict[str, float]:
+    """The metric columns of one finished run (:class:`~sloshsph.simulation.RunResult`),
+    the probe and force metrics over t ≥ ``start`` [s] (``[study] metrics_from``)."""
     s = result.summary
+    times = np.asarray(result.probes.get("time", []), float)
+    window = times >= start - 1e-12
     out: dict[str, float] = {}
     for column in columns:
         if column in METRIC_SCALARS:
@@ -276,26 +288,24 @@ def metrics_of(result, columns: list[str]) -> dict[str, float]:
             continue
         group, item = column.split(".", 1)
         value = math.nan
-        if group == "peak":
-            value = s["probe_max"].get(item)
+        series = np.asarray(result.probes.get(item, []), float)
+        if group in ("peak", "max_elevation") and series.size and window.any():
+            value = float(np.max(series[window]))
         elif group == "impulse" and item in result.impacts:
-            events = result.impacts[item]
+            events = [e for e in result.impacts[item] if e["time"] >= start - 1e-12]
             value = max(events, key=lambda e: e["peak"])["impulse"] if events else 0.0
-        elif group == "max_elevation":
-            value = s["probe_max"].get(item)
-        elif group == "max_rise" and item in result.probes and len(result.probes[item]):
-            series = result.probes[item]
-            value = float(np.max(series) - series[0])
+        elif group == "max_rise" and series.size and window.any():
+            value = float(np.max(series[window]) - series[0])
         elif group == "max_force" and result.forces:
             fx, fy = result.forces.get(f"{item}_fx"), result.forces.get(f"{item}_fy")
-            if fx is not None:
-                value = float(np.max(np.hypot(fx, fy))) if len(fx) else math.nan
+            if fx is not None and len(fx) and window.any():
+                value = float(np.max(np.hypot(fx, fy)[window]))
         out[column] = math.nan if value is None else float(value)
     return out
 
 
 def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns: list[str],
-            threads: int | dict | None = None) -> dict:
+            threads: int | dict | None = None, metrics_from: float = 0.0) -> dict:
     """Run one case of a study (on a Dask worker or here) and return its row.
 
     ``threads``: Numba threads for this run; a dict {host: worker threads on that host} lets
@@ -318,7 +328,7 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
         result = run(case, folder, progress=False)
         if result.summary["status"] == "interrupted":
             raise KeyboardInterrupt
-        row["metrics"] = metrics_of(result, columns)
+        row["metrics"] = metrics_of(result, columns, metrics_from)
     except KeyboardInterrupt:
         raise
     except RunFailed as err:
@@ -569,7 +579,7 @@ def _run_serial(study, out, todo, rows, ran, threads, bar) -> None:
         if bar is not None:
             bar.running(1)
         row = run_one(study.case_data(run), str(out / "runs" / run.name), run.name, run.params,
-                      study.metrics, threads)
+                      study.metrics, threads, study.metrics_from)
         _record(study, out, rows, ran, row, bar)
 
 
@@ -595,7 +605,7 @@ def _run_dask(study, out, todo, rows, ran, scheduler, workers, threads, bar) -> 
         futures = {}
         for run in todo:
             future = client.submit(run_one, study.case_data(run), str((out / "runs" / run.name).resolve()),
-                                   run.name, run.params, study.metrics, threads, pure=False,
+                                   run.name, run.params, study.metrics, threads, study.metrics_from, pure=False,
                                    key=f"sloshsph-{study.name}-{run.name}-{os.getpid()}-{time.time_ns()}")
             futures[future] = run
         slots = sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()) or 1

@@ -207,23 +207,48 @@ def test_blow_up_is_diagnosed_and_the_last_good_checkpoint_kept(tmp_path):
 SPILL = ["particles.dx=0.008", "tank.height=0.15", "output.snapshots=false", "output.plots=false"]
 
 
-def test_escaping_particles_stop_the_run_or_are_dropped(tmp_path):
-    """Koshizuka's column (0.292 m) in an open tank only 0.15 m high: the top of the column
-    pours over the left wall and falls out of the simulation box."""
+def test_water_spilled_over_the_rim_is_removed_when_it_falls_out_of_the_box():
+    """Koshizuka's column (0.292 m) in an open tank only 0.15 m high: its top pours over the
+    left wall and falls out of the simulation box — lost water, not a blow-up."""
     case = resolve_case("dam-break-koshizuka", SPILL, end_time=0.5)
-    with pytest.raises(RunFailed) as err:
-        run(case, None, progress=False)
-    message = str(err.value)
-    assert "left the simulation box" in message and "output.drop_escaped" in message
-    assert "first: particle" in message
-    dropping = resolve_case("dam-break-koshizuka", [*SPILL, "output.drop_escaped=true"], end_time=0.5)
-    result = run(dropping, tmp_path / "drop", progress=False)
+    result = run(case, None, progress=False)
     s = result.summary
-    assert s["status"] == "completed" and s["dropped_particles"] > 0
+    assert s["status"] == "completed" and s["dropped_particles"] == 0
     from sloshsph.engine import Engine
 
-    assert s["particles_fluid"] + s["dropped_particles"] == Engine(case).state.n_fluid
-    assert json.loads((tmp_path / "drop" / "summary.json").read_text())["dropped_particles"] == s["dropped_particles"]
+    start = Engine(case).state.n_fluid
+    gone = start - s["particles_fluid"]
+    assert gone > 0 and s["spilled_particles"] >= gone
+
+
+def _engine_with_a_stray_particle(extra=()):
+    from sloshsph.engine import Engine
+    from sloshsph.simulation import LeakCounter, _Loop
+
+    engine = Engine(resolve_case("kishev-2006", ["particles.dx=0.02", *extra]))
+    x0, x1, y0, y1 = engine.box()
+    fluid = np.nonzero(engine.state.kind == 0)[0]
+    for k, where in zip(fluid[:2], [(x1 + 0.01, 0.05), (0.3, y0 - 0.02)]):
+        engine.state.x[k] = where
+    return engine, LeakCounter(engine), _Loop(t=0.25, steps=40), fluid[:2]
+
+
+def test_particles_leaving_the_box_stop_the_run_or_are_dropped():
+    from sloshsph.simulation import _check
+
+    engine, leaks, loop, stray = _engine_with_a_stray_particle()
+    with pytest.raises(RunFailed) as err:
+        _check(engine, leaks, loop)
+    message = " ".join(str(err.value).split())
+    assert "at t = 0.25 s after 40 steps" in message and "2 fluid particle(s) left the simulation box" in message
+    for k in stray:
+        assert f"particle {int(engine.state.pid[k])} at (" in message
+    assert "output.drop_escaped = true" in message
+    engine, leaks, loop, stray = _engine_with_a_stray_particle(["output.drop_escaped=true"])
+    n, ids = engine.state.n, engine.state.pid[stray].copy()
+    _check(engine, leaks, loop)
+    assert loop.dropped == 2 and engine.state.n == n - 2 and engine.acc.shape[0] == n - 2
+    assert not np.isin(ids, engine.state.pid).any()
 
 
 def test_a_run_reproduces_from_its_own_output_folder(tmp_path):

@@ -35,6 +35,7 @@ from sloshsph.sweep import Study, load_study, metrics_of, run_study
 TINY = """
 [study]
 base = "kishev-2006"
+metrics_from = 0.05
 metrics = ["peak", "impulse", "max_elevation", "max_rise", "max_force", "leaked", "wall_time"]
 {tables}
 [study.set]
@@ -69,7 +70,7 @@ def _one_by_one(study: Study) -> dict[str, dict]:
     out = {}
     for spec in study.runs:
         result = run(resolve_case(study.case_data(spec)), None, progress=False)
-        out[spec.name] = metrics_of(result, study.metrics)
+        out[spec.name] = metrics_of(result, study.metrics, study.metrics_from)
     return out
 
 
@@ -99,8 +100,12 @@ def test_grid_on_a_local_cluster_equals_the_runs_one_by_one(tmp_path):
     for spec, row in zip(study.runs, rows):
         probes = np.genfromtxt(tmp_path / "out" / "runs" / spec.name / "probes.csv", delimiter=",", names=True)
         eta = probes["eta_left"]  # the run-up: highest reading less the first (6 digits in the CSV)
-        assert float(row["max_rise.eta_left"]) == pytest.approx(eta.max() - eta[0], abs=2e-6)
-        assert float(row["max_elevation.eta_left"]) == pytest.approx(eta.max(), rel=1e-5)
+        assert float(row["max_rise.eta_left"]) == pytest.approx(eta[probes["time"] >= 0.05 - 1e-9].max() - eta[0], abs=2e-6)
+        late = probes["time"] >= 0.05 - 1e-9  # metrics_from
+        assert float(row["max_elevation.eta_left"]) == pytest.approx(eta[late].max(), rel=1e-5)
+        p20 = probes["left_20mm"]
+        assert float(row["peak.left_20mm"]) == pytest.approx(p20[late].max(), rel=1e-5)
+        assert p20[late].max() < p20.max()  # the start-up spike is left out
     pytest.importorskip("pyarrow")
     import pyarrow.parquet as pq
 
@@ -237,6 +242,8 @@ def test_interrupted_study_resumes_without_repeating_or_losing_a_run(tmp_path):
      "no peak source 'nowhere'"),
     ('[study]\nbase = "no-such-case"\n[study.grid]\n"motion.period" = [1.0]\n', "no-such-case"),
     ('[study]\nbase = "kishev-2006"\ngird = 1\n', "study.gird: unknown key"),
+    ('[study]\nbase = "kishev-2006"\nmetrics_from = -1\n[study.grid]\n"motion.period" = [1.0]\n',
+     "study.metrics_from: expected a time"),
     ('[study]\nbase = "kishev-2006"\n[study.grid]\n"motion.period" = 1.0\n', "expected a list"),
     ('[study]\nbase = "kishev-2006"\n[study.grid]\n"motion.period" = [-1.0]\n', "motion.period"),
     ('[study]\nbase = "kishev-2006"\n[study.grid]\n"motion.period" = [1.0]\n[study.set]\n"motion.period" = 2.0\n',
