@@ -88,24 +88,27 @@ class LeakCounter:
             above = (s.kind == FLUID) & (self.engine.to_tank_frame(s.x)[:, 1] > self.rim)
             self.spilled[s.pid[above]] = True
 
-    def counts(self) -> tuple[int, int]:
-        """(leaked, spilled) fluid particles now outside the tank."""
-        e = self.engine
-        s = e.state
-        fluid = s.kind == FLUID
-        outside = ~e.tank.contains(e.to_tank_frame(s.x[fluid]), margin=-e.case.first_layer_offset())
-        spilled = self.spilled[s.pid[fluid]]
-        return int(np.count_nonzero(outside & ~spilled)), int(np.count_nonzero(outside & spilled))
-
-    def leaked(self) -> tuple[int, str]:
-        """(count, "particle ID at (x, y) m" of the first) of the fluid particles that leaked."""
+    def _outside(self) -> tuple[np.ndarray, np.ndarray]:
+        """(indices of fluid particles outside the tank grown by the first wall layer, whether
+        each was seen above the rim)."""
         e = self.engine
         s = e.state
         fluid = np.nonzero(s.kind == FLUID)[0]
-        outside = ~e.tank.contains(e.to_tank_frame(s.x[fluid]), margin=-e.case.first_layer_offset())
-        leaked = fluid[outside & ~self.spilled[s.pid[fluid]]]
+        outside = fluid[~e.tank.contains(e.to_tank_frame(s.x[fluid]), margin=-e.case.first_layer_offset())]
+        return outside, self.spilled[s.pid[outside]]
+
+    def counts(self) -> tuple[int, int]:
+        """(leaked, spilled) fluid particles now outside the tank."""
+        outside, spilled = self._outside()
+        return int(np.count_nonzero(~spilled)), int(np.count_nonzero(spilled))
+
+    def leaked(self) -> tuple[int, str]:
+        """(count, "particle ID at (x, y) m" of the first) of the fluid particles that leaked."""
+        outside, spilled = self._outside()
+        leaked = outside[~spilled]
         if not leaked.size:
             return 0, ""
+        s = self.engine.state
         k = leaked[0]
         return int(leaked.size), f"particle {int(s.pid[k])} at ({s.x[k, 0]:.4g}, {s.x[k, 1]:.4g}) m"
 
