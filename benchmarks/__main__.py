@@ -1,6 +1,9 @@
 """sloshsph speed, side by side with DualSPHysics and PySPH on this machine.
 
-    python -m benchmarks [--quick] [--no-pysph] [--threads N]      (also: make bench)
+    python -m benchmarks [--quick] [--no-pysph] [--threads N] [--only PART ...]   (also: make bench)
+
+``--only`` runs some parts of the table: ``main``, ``pysph``, ``scaling``, ``parallel``,
+``variants`` (default: all).
 
 Prints one table — case, particles, steps, wall seconds, particle-steps/s, peak memory,
 ratio — and the derived figures:
@@ -34,6 +37,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
+PARTS = ["main", "pysph", "scaling", "parallel", "variants"]
 DUALSPHYSICS = {"wall": 40.5, "steps": 6320, "rate": 3.27e6}
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -70,8 +74,11 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="skip the 10⁶ and 4·10⁶ sizes and PySPH")
     parser.add_argument("--no-pysph", action="store_true", help="skip the PySPH comparison")
     parser.add_argument("--threads", type=int, default=numba.config.NUMBA_NUM_THREADS)
+    parser.add_argument("--only", nargs="+", choices=PARTS, default=PARTS, metavar="PART",
+                        help="run only these parts: " + ", ".join(PARTS))
     args = parser.parse_args()
     t = args.threads
+    parts = set(args.only)
     print(f"# sloshsph benchmark: {t} threads, {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} cores, Python {platform.python_version()}, numba {numba.__version__}, "
           f"numpy {np.__version__}")
@@ -84,19 +91,22 @@ def main() -> None:
         print(text, flush=True)
 
     # 1. the yardstick, run as `sloshsph run benchmark-dam-break` runs it
-    main_run = measure("benchmark-dam-break", full=True, threads=t)
-    show("benchmark-dam-break (0.2 s, as specified)", main_run,
-         f"{main_run['rate'] / DUALSPHYSICS['rate']:.2f}× DualSPHysics")
-    print(f"  steps to 0.2 s: {main_run['steps']} (DualSPHysics: {DUALSPHYSICS['steps']}, "
-          f"{100 * (main_run['steps'] / DUALSPHYSICS['steps'] - 1):+.1f} %); compile/load "
-          f"{main_run['compile']:.2f} s", flush=True)
+    if "main" in parts:
+        main_run = measure("benchmark-dam-break", full=True, threads=t)
+        show("benchmark-dam-break (0.2 s, as specified)", main_run,
+             f"{main_run['rate'] / DUALSPHYSICS['rate']:.2f}× DualSPHysics")
+        print(f"  steps to 0.2 s: {main_run['steps']} (DualSPHysics: {DUALSPHYSICS['steps']}, "
+              f"{100 * (main_run['steps'] / DUALSPHYSICS['steps'] - 1):+.1f} %); compile/load "
+              f"{main_run['compile']:.2f} s", flush=True)
 
     # 2. PySPH side by side
-    if not (args.quick or args.no_pysph):
-        from .pysph_side import ensure_env, run_pysph
+    if "pysph" in parts and not (args.quick or args.no_pysph):
+        from .pysph_side import ensure_env, pysph_versions, run_pysph
 
         python = ensure_env(ROOT / ".bench" / "pysph", lambda m: print("  " + m, flush=True))
-        dx, tf = 0.0101, 0.05  # at dx = 0.01 exactly PySPH's example crashes in its first step
+        print("  PySPH environment: " + ", ".join(f"{k} {v}" for k, v in pysph_versions(python).items()),
+              flush=True)
+        dx, tf = 0.01, 0.05
         with tempfile.TemporaryDirectory() as tmp:
             py = run_pysph(python, Path(tmp), dx, tf, t)
         ours = measure("benchmark-dam-break", full=True, end=tf, dx=dx, threads=t,
@@ -108,8 +118,17 @@ def main() -> None:
             show(f"PySPH 1.0b2 dam_break_2d (dx {dx}, {tf} s)", py)
             show(f"sloshsph, PySPH's tank and walls ({tf} s)", ours, f"{ours['rate'] / py['rate']:.2f}× PySPH")
 
+    if "scaling" in parts:
+        scaling_part(t, args.quick, show)
+    if "parallel" in parts:
+        parallel_part(t, show)
+    if "variants" in parts:
+        variants_part(t, show)
+
+
+def scaling_part(t: int, quick: bool, show) -> None:
     # 3. scaling with N (~2·10⁷ particle-steps per chunk, best of two chunks)
-    sizes = [0.014, 0.01, 0.005, 0.0025] + ([] if args.quick else [0.00125, 0.0007])
+    sizes = [0.014, 0.01, 0.005, 0.0025] + ([] if quick else [0.00125, 0.0007])
     scaling = []
     for dx in sizes:
         n_est = 2.0 / dx ** 2 * 1.05
@@ -124,6 +143,9 @@ def main() -> None:
     print(f"  peak RSS at {million['particles']} particles: {million['peak_rss'] / million['particles']:.0f} "
           "bytes per particle", flush=True)
 
+
+
+def parallel_part(t: int, show) -> None:
     # 4. parallel efficiency at 20 000 and 80 000 fluid particles
     if t > 1:
         for dx, steps, label in ((0.01, 300, "20 000"), (0.005, 80, "80 000")):
@@ -132,6 +154,9 @@ def main() -> None:
             show(f"{label} fluid particles, 1 thread", one)
             show(f"{label} fluid particles, {t} threads", many, f"{many['rate'] / one['rate']:.2f}× 1 thread")
 
+
+
+def variants_part(t: int, show) -> None:
     # 5. what walls, probes and motion cost at equal particle count
     base = measure("benchmark-dam-break", steps=300, threads=t, overrides=["probe=[]"], repeat=3)
     show("dam break, dynamic walls, no probes", base)

@@ -24,7 +24,7 @@ from .neighbors import CellGrid
 from .physics.eos import hydrostatic_density, tait_b, update_pressure
 from .physics.rates import (DIFFUSION_FOURTAKAS, DIFFUSION_MOLTENI, DIFFUSION_NONE, compute_rates,
                             summation_density)
-from .state import FLUID, WALL, Particles
+from .state import FLUID, WALL, Particles, permute_in_place
 
 DIFFUSION = {"none": DIFFUSION_NONE, "molteni": DIFFUSION_MOLTENI, "fourtakas": DIFFUSION_FOURTAKAS}
 
@@ -72,16 +72,18 @@ def build_particles(case: Case, tank: Tank) -> Particles:
             mine = np.nonzero(fluid_block == index)[0]
             v_slide[mine, 0], v_slide[mine, 1] = velocity(x[mine, 0], x[mine, 1])
     return Particles(x=x, v=np.zeros_like(x), rho=rho, p=np.zeros(n_f + n_w), m=m, h=h, kind=kind,
-                     x_tank=x.copy(), surface=surface, pid=np.arange(n_f + n_w, dtype=np.int64),
-                     body=body, v_slide=v_slide)
+                     x_tank=x.copy(), pid=np.arange(n_f + n_w, dtype=np.int32), body=body, v_slide=v_slide)
 
 
 @njit(cache=True, fastmath=True, parallel=True)
 def _rigid_motion(x, v, wall_acc, x_tank, v_slide, kind, move_fluid, px, py, dx_, dy_, vx_, vy_,
                   ax_, ay_, theta, omega, alpha):
-    """Place wall particles (and, at t = 0, fluid ones) where the rigid tank puts them."""
+    """Place wall particles (and, at t = 0, fluid ones) where the rigid tank puts them.
+    ``wall_acc`` and ``v_slide`` may be empty (not needed / no sliding wall)."""
     c = math.cos(theta)
     s = math.sin(theta)
+    slide = v_slide.shape[0] > 0
+    keep_acc = wall_acc.shape[0] > 0
     for i in prange(x.shape[0]):
         if kind[i] == FLUID and not move_fluid:
             continue
@@ -91,10 +93,16 @@ def _rigid_motion(x, v, wall_acc, x_tank, v_slide, kind, move_fluid, px, py, dx_
         ly = s * rx + c * ry
         x[i, 0] = px + dx_ + lx
         x[i, 1] = py + dy_ + ly
-        v[i, 0] = vx_ - omega * ly + c * v_slide[i, 0] - s * v_slide[i, 1]
-        v[i, 1] = vy_ + omega * lx + s * v_slide[i, 0] + c * v_slide[i, 1]
-        wall_acc[i, 0] = ax_ - alpha * ly - omega * omega * lx
-        wall_acc[i, 1] = ay_ + alpha * lx - omega * omega * ly
+        ux = vx_ - omega * ly
+        uy = vy_ + omega * lx
+        if slide:
+            ux += c * v_slide[i, 0] - s * v_slide[i, 1]
+            uy += s * v_slide[i, 0] + c * v_slide[i, 1]
+        v[i, 0] = ux
+        v[i, 1] = uy
+        if keep_acc:
+            wall_acc[i, 0] = ax_ - alpha * ly - omega * omega * lx
+            wall_acc[i, 1] = ay_ + alpha * lx - omega * omega * ly
 
 
 class Engine:
@@ -134,10 +142,12 @@ class Engine:
         n = self.state.n
         self.acc = np.zeros((n, 2))
         self.drho = np.zeros(n)
-        self.dx_xsph = np.zeros((n, 2))
+        # arrays a case may not need are empty (0 bytes per particle; every kernel checks)
+        self.dx_xsph = np.zeros((n, 2) if sph.xsph > 0.0 else (0, 2))
         self.mu_max = np.zeros(n)
         self.c = np.zeros(n)
-        self.wall_acc = np.zeros((n, 2))  # prescribed wall acceleration [m/s²]
+        # prescribed wall acceleration [m/s²]: read by the wall-pressure extrapolation only
+        self.wall_acc = np.zeros((n, 2) if self.extrapolate_walls else (0, 2))
         self.no_slip = case.sph.no_slip
         # velocity the laminar term sees: the no-slip image on walls with extrapolated pressure,
         # else the velocity itself (an alias, no copy)
@@ -148,6 +158,9 @@ class Engine:
         self.grid = self._make_grid()
         self.steps_since_sort = 0
         self.place_walls(0.0, move_fluid=True)
+        s = self.state
+        if not np.any(s.v_slide[s.kind == WALL]):
+            s.v_slide = np.zeros((0, 2))  # fluid's initial velocities are in v now; no wall slides
         if case.sph.sort_interval and case.sph.neighbors == "cell_list":
             # start in cell order: particles are built row by row, the pair loop walks cells
             # column by column
@@ -220,18 +233,22 @@ class Engine:
                 self.steps_since_sort = 0
                 self.sort_by_cell()
 
+    # per-particle work arrays of the engine that follow a re-sort or a removal
+    PER_PARTICLE = ("acc", "drho", "dx_xsph", "mu_max", "wall_acc", "c")
+
+    def _per_particle(self) -> list[np.ndarray]:
+        arrays = self.state.arrays() + [getattr(self, name) for name in self.PER_PARTICLE]
+        if self.extrapolate_walls:
+            arrays.append(self.v_visc)
+        if self.integrator is not None:
+            # h_half is h itself when h is constant: permute it once
+            arrays += [a for a in self.extra_arrays() if not any(a is b for b in arrays)]
+        return arrays
+
     def sort_by_cell(self) -> None:
-        """Permute all per-particle arrays into cell order (memory locality in the pair loop)."""
-        order = self.grid.order.copy()
-        extra = self.state.permute(order, self.extra_arrays())
-        self.set_extra_arrays(extra)
-        self.acc = self.acc[order]
-        self.drho = self.drho[order]
-        self.dx_xsph = self.dx_xsph[order]
-        self.mu_max = self.mu_max[order]
-        self.wall_acc = self.wall_acc[order]
-        self.v_visc = self.v_visc[order] if self.extrapolate_walls else self.state.v
-        self.c = self.c[order]
+        """Permute all per-particle arrays into cell order (memory locality in the pair loop),
+        in place: no array is copied (see :func:`~sloshsph.state.permute_in_place`)."""
+        permute_in_place(self._per_particle(), self.grid.order)
         self.grid.build(self.state.x)
 
     # the integrator's own per-particle arrays (names in ``integrator.per_particle``) follow
@@ -311,10 +328,12 @@ class Engine:
     def remove_particles(self, indices: np.ndarray) -> None:
         """Take the particles ``indices`` out of the simulation (every per-particle array)."""
         keep = np.setdiff1d(np.arange(self.state.n), indices)
-        extra = self.state.permute(keep, self.extra_arrays())
-        self.set_extra_arrays(extra)
-        for name in ("acc", "drho", "dx_xsph", "mu_max", "wall_acc", "c", "_pair_work"):
-            setattr(self, name, np.ascontiguousarray(getattr(self, name)[keep]))
+        self.state.keep(keep)
+        self.set_extra_arrays([np.ascontiguousarray(a[keep]) for a in self.extra_arrays()])
+        for name in (*self.PER_PARTICLE, "_pair_work"):
+            a = getattr(self, name)
+            if len(a):
+                setattr(self, name, np.ascontiguousarray(a[keep]))
         if self.summation:
             self._rho_work = np.zeros(self.state.n)
         self.v_visc = np.ascontiguousarray(self.v_visc[keep]) if self.extrapolate_walls else self.state.v

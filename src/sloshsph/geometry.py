@@ -11,8 +11,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 from matplotlib.path import Path as MplPath
+from numba import njit, prange
+
+from .motion import tank_frame_point
 
 
 @dataclass
@@ -65,27 +70,33 @@ class Tank:
         A negative ``margin`` grows the tank by that distance.  An open tank extends upwards
         without end.
         """
+        points = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
+        return _contains(points, self.outline(), self.segments().reshape(-1, 4), float(margin))
+
+    def outline(self) -> np.ndarray:
+        """The polygon :meth:`contains` tests: the vertices, for an open tank with the top
+        raised far above the rim (it extends upwards without end)."""
         verts = self.vertices
         if not self.roof:
             verts = verts.copy()
             top = verts[:, 1].max()
             verts[np.isclose(verts[:, 1], top), 1] = top + 1.0e6
-        inside = MplPath(verts).contains_points(points)
-        if margin > 0.0:
-            inside &= self.distance_to_walls(points) >= margin
-        elif margin < 0.0:
-            inside |= self.distance_to_walls(points) <= -margin
-        return inside
+        return np.ascontiguousarray(verts, dtype=float)
 
     def distance_to_walls(self, points: np.ndarray) -> np.ndarray:
         """Distance of each point to the nearest wall segment [m]."""
-        best = np.full(len(points), np.inf)
-        for a, b in self.segments():
-            ab = b - a
-            t = np.clip(((points - a) @ ab) / (ab @ ab), 0.0, 1.0)
-            d = np.hypot(*(points - (a + t[:, None] * ab)).T)
-            best = np.minimum(best, d)
-        return best
+        points = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
+        return _distances(points, self.segments().reshape(-1, 4))
+
+    def fluid_outside(self, x: np.ndarray, kind: np.ndarray, grow: float, kin, pivot) -> np.ndarray:
+        """Mask of the fluid particles (laboratory-frame positions ``x``, tank at ``kin``
+        about ``pivot``; ``kin`` None: the tank at rest) outside the tank grown by ``grow``
+        [m]: :meth:`contains` with margin −grow, one pass, no copy of the positions."""
+        moves = kin is not None
+        d = kin.d if moves else (0.0, 0.0)
+        theta = kin.theta if moves else 0.0
+        return _fluid_outside(x, kind, self.outline(), self.segments().reshape(-1, 4), float(grow), moves,
+                              float(pivot[0]), float(pivot[1]), float(d[0]), float(d[1]), theta)
 
     def floor_at(self, x: float) -> float:
         """Lowest wall height at abscissa x (the tank bottom under a baffle) [m]."""
@@ -376,3 +387,77 @@ def surface_above(points: np.ndarray, boxes) -> np.ndarray:
         under = (points[:, 0] >= x0 - 1e-9) & (points[:, 0] <= x1 + 1e-9)
         surf = np.where(under, np.maximum(surf, y1), surf)
     return surf
+
+
+# -- point-in-polygon and distance kernels (the tank tests of set-up and of the leak check) --
+
+@njit(cache=True, inline="always")
+def _in_polygon(px, py, verts):
+    """Crossing-number test (even–odd rule; O'Rourke 1998, §7.4) of one point."""
+    inside = False
+    nv = verts.shape[0]
+    ax, ay = verts[nv - 1, 0], verts[nv - 1, 1]
+    for k in range(nv):
+        bx, by = verts[k, 0], verts[k, 1]
+        if (by > py) != (ay > py):
+            if px < ax + (py - ay) * (bx - ax) / (by - ay):
+                inside = not inside
+        ax, ay = bx, by
+    return inside
+
+
+@njit(cache=True, inline="always")
+def _segment_distance(px, py, segs):
+    """Distance from one point to the nearest of the segments ``segs`` (S, 4): (ax, ay, bx, by)."""
+    best = np.inf
+    for k in range(segs.shape[0]):
+        ax, ay, bx, by = segs[k, 0], segs[k, 1], segs[k, 2], segs[k, 3]
+        ux, uy = bx - ax, by - ay
+        t = ((px - ax) * ux + (py - ay) * uy) / (ux * ux + uy * uy)
+        t = min(max(t, 0.0), 1.0)
+        best = min(best, math.hypot(px - (ax + t * ux), py - (ay + t * uy)))
+    return best
+
+
+@njit(cache=True, inline="always")
+def _inside_with_margin(px, py, verts, segs, margin):
+    """Inside the polygon and at least ``margin`` from the segments; a negative margin grows
+    the polygon by −margin."""
+    inside = _in_polygon(px, py, verts)
+    if margin > 0.0 and inside:
+        return _segment_distance(px, py, segs) >= margin
+    if margin < 0.0 and not inside:
+        return _segment_distance(px, py, segs) <= -margin
+    return inside
+
+
+@njit(cache=True, parallel=True)
+def _contains(points, verts, segs, margin):
+    out = np.zeros(points.shape[0], np.bool_)
+    for i in prange(points.shape[0]):
+        out[i] = _inside_with_margin(points[i, 0], points[i, 1], verts, segs, margin)
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _distances(points, segs):
+    out = np.empty(points.shape[0])
+    for i in prange(points.shape[0]):
+        out[i] = _segment_distance(points[i, 0], points[i, 1], segs)
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _fluid_outside(x, kind, verts, segs, grow, moves, px, py, dx, dy, theta):
+    c = math.cos(theta)
+    s = math.sin(theta)
+    out = np.zeros(x.shape[0], np.bool_)
+    for i in prange(x.shape[0]):
+        if kind[i] != 0:
+            continue
+        if moves:
+            tx, ty = tank_frame_point(x[i, 0], x[i, 1], px, py, dx, dy, c, s)
+        else:
+            tx, ty = x[i, 0], x[i, 1]
+        out[i] = not _inside_with_margin(tx, ty, verts, segs, -grow)
+    return out

@@ -52,11 +52,17 @@ def _kick(v, v_from, acc, dt, kind):
 
 @njit(cache=True, fastmath=True, parallel=True)
 def _drift(x, x_from, v, dx_xsph, dt, kind):
-    """x = x_from + dt·(v + δx_XSPH) for fluid particles."""
+    """x = x_from + dt·(v + δx_XSPH) for fluid particles (``dx_xsph`` empty: no XSPH)."""
+    xsph = dx_xsph.shape[0] > 0
     for i in prange(x.shape[0]):
         if kind[i] == FLUID:
-            x[i, 0] = x_from[i, 0] + dt * (v[i, 0] + dx_xsph[i, 0])
-            x[i, 1] = x_from[i, 1] + dt * (v[i, 1] + dx_xsph[i, 1])
+            ux = v[i, 0]
+            uy = v[i, 1]
+            if xsph:
+                ux += dx_xsph[i, 0]
+                uy += dx_xsph[i, 1]
+            x[i, 0] = x_from[i, 0] + dt * ux
+            x[i, 1] = x_from[i, 1] + dt * uy
 
 
 @njit(cache=True, fastmath=True, parallel=True)
@@ -103,7 +109,9 @@ def _leapfrog_finish(x, v, rho, h, v_from, rho_from, h_from, acc, drho, dx_xsph,
                      dynamic_walls, rho0, variable_h):
     """Kick and drift in one pass: v = v_from + kick·a, ρ = ρ_from + kick·ρ̇ (h likewise),
     x += dt·(v + δx_XSPH) for fluid; dynamic walls' density clamped ≥ ρ0.  ``*_from`` may be
-    the arrays being updated (first step): each element is read before it is written."""
+    the arrays being updated (first step): each element is read before it is written.
+    ``dx_xsph`` empty: no XSPH."""
+    xsph = dx_xsph.shape[0] > 0
     for i in prange(rho.size):
         if kind[i] == FLUID:
             r = rho_from[i]
@@ -114,8 +122,11 @@ def _leapfrog_finish(x, v, rho, h, v_from, rho_from, h_from, acc, drho, dx_xsph,
             if variable_h:
                 h[i] = h_from[i] * (1.0 - kick * drho[i] / (2.0 * r))
             rho[i] = r + kick * drho[i]
-            x[i, 0] += dt * (vx + dx_xsph[i, 0])
-            x[i, 1] += dt * (vy + dx_xsph[i, 1])
+            if xsph:
+                vx += dx_xsph[i, 0]
+                vy += dx_xsph[i, 1]
+            x[i, 0] += dt * vx
+            x[i, 1] += dt * vy
         elif dynamic_walls:
             rho[i] = max(rho_from[i] + kick * drho[i], rho0)
 

@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass
@@ -284,3 +285,13 @@ def inverse_transform(points_lab: np.ndarray, k: Kinematics, pivot: np.ndarray) 
     out[:, 0] = pivot[0] + c * rel[:, 0] + s * rel[:, 1]
     out[:, 1] = pivot[1] - s * rel[:, 0] + c * rel[:, 1]
     return out
+
+
+@njit(cache=True, inline="always")
+def tank_frame_point(x, y, px, py, dx, dy, c, s):
+    """One laboratory-frame point → tank frame (the arithmetic of :func:`inverse_transform`,
+    operation for operation; ``c``, ``s``: cos and sin of the roll angle), for kernels that
+    must not copy the positions."""
+    rx = x - px - dx
+    ry = y - py - dy
+    return px + c * rx + s * ry, py - s * rx + c * ry

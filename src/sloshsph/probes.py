@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit, prange
 
 from .boundaries.repulsion import repulsion_factor
+from .motion import tank_frame_point
 from .kernels import kernel_w_dw, pair_smoothing_length
 from .neighbors import point_cell, row_slice
 from .physics.momentum import artificial_viscosity, laminar_viscosity, pressure_term
@@ -92,6 +93,23 @@ def surface_height(bottom, top, step, start, x, p, m, rho, h, kind, cell_of, cel
     return length
 
 
+@njit(cache=True)
+def fluid_front(x, kind, moves, px, py, dx, dy, theta):
+    """Largest tank-frame x of the fluid particles [m] (the surge front), without a copy of
+    the positions."""
+    c = math.cos(theta)
+    s = math.sin(theta)
+    front = -np.inf
+    for i in range(x.shape[0]):
+        if kind[i] != 0:
+            continue
+        if moves:
+            front = max(front, tank_frame_point(x[i, 0], x[i, 1], px, py, dx, dy, c, s)[0])
+        else:
+            front = max(front, x[i, 0])
+    return front
+
+
 class ProbeSet:
     """All probes of a case; :meth:`sample` returns one row of values."""
 
@@ -131,7 +149,6 @@ class ProbeSet:
             sample_pressures(lab, *args, self._pressure)
             self._face = self._pressure.reshape(-1, self.face_points).mean(axis=1)
         values, k_pressure, k_elev = [], 0, 0
-        fluid = s.kind == 0
         front = None
         for kind in self.kinds:
             if kind == "pressure":
@@ -139,7 +156,11 @@ class ProbeSet:
                 k_pressure += 1
             elif kind == "front":
                 if front is None:
-                    front = float(e.to_tank_frame(s.x[fluid])[:, 0].max())
+                    k = e.kin
+                    moves = e.motion.moves
+                    front = float(fluid_front(s.x, s.kind, moves, e.pivot[0], e.pivot[1],
+                                              k.d[0] if moves else 0.0, k.d[1] if moves else 0.0,
+                                              k.theta if moves else 0.0))
                 values.append(front)
             else:
                 gauge_x = self.elevation_x[k_elev]

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from numba import njit, prange
 
 from . import __version__
 from .checkpoint import CheckpointError, config_digest, latest_checkpoint, write_checkpoint
@@ -35,6 +36,7 @@ from .integrators import (INTEGRATORS, _advance_density, _drift, _kick, _leapfro
                           _leapfrog_predict, _symplectic_density)
 from .io import SnapshotWriter, atomic_write_text, read_probes_csv, read_snapshots, write_json, write_probes_csv
 from .probes import ForceSet, ProbeSet, impacts
+from .motion import tank_frame_point
 from .state import FLUID
 
 
@@ -83,18 +85,20 @@ class LeakCounter:
         self.spilled = np.zeros(engine.state.n, bool)  # indexed by original particle id
 
     def update(self) -> None:
-        s = self.engine.state
+        e = self.engine
         if np.isfinite(self.rim):
-            above = (s.kind == FLUID) & (self.engine.to_tank_frame(s.x)[:, 1] > self.rim)
-            self.spilled[s.pid[above]] = True
+            k = e.kin
+            mark_above(e.state.x, e.state.kind, e.state.pid, self.rim, e.motion.moves, float(e.pivot[0]),
+                       float(e.pivot[1]), float(k.d[0]), float(k.d[1]), k.theta, self.spilled)
 
     def _outside(self) -> tuple[np.ndarray, np.ndarray]:
         """(indices of fluid particles outside the tank grown by the first wall layer, whether
         each was seen above the rim)."""
         e = self.engine
         s = e.state
-        fluid = np.nonzero(s.kind == FLUID)[0]
-        outside = fluid[~e.tank.contains(e.to_tank_frame(s.x[fluid]), margin=-e.case.first_layer_offset())]
+        mask = e.tank.fluid_outside(s.x, s.kind, e.case.first_layer_offset(), e.kin if e.motion.moves else None,
+                                    e.pivot)
+        outside = np.nonzero(mask)[0]
         return outside, self.spilled[s.pid[outside]]
 
     def counts(self) -> tuple[int, int]:
@@ -111,6 +115,20 @@ class LeakCounter:
         s = self.engine.state
         k = leaked[0]
         return int(leaked.size), f"particle {int(s.pid[k])} at ({s.x[k, 0]:.4g}, {s.x[k, 1]:.4g}) m"
+
+
+@njit(cache=True, parallel=True)
+def mark_above(x, kind, pid, rim, moves, px, py, dx, dy, theta, spilled):
+    """spilled[pid] = True for the fluid particles above the rim height (tank frame; the tank
+    at rest when not ``moves``)."""
+    c = math.cos(theta)
+    s = math.sin(theta)
+    for i in prange(x.shape[0]):
+        if kind[i] != FLUID:
+            continue
+        y = tank_frame_point(x[i, 0], x[i, 1], px, py, dx, dy, c, s)[1] if moves else x[i, 1]
+        if y > rim:
+            spilled[pid[i]] = True
 
 
 def _warm_up(engine: Engine, probes: ProbeSet) -> float:

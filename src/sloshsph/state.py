@@ -1,8 +1,10 @@
 """Particle state: flat arrays, one per property.
 
 Fluid and wall particles share the arrays; ``kind`` tells them apart.  Arrays are permuted
-together when the particles are re-sorted by cell (see :meth:`Particles.permute`), and
-``pid`` keeps each particle's original index so outputs can be written in a stable order.
+together, in place, when the particles are re-sorted by cell (see :meth:`Particles.permute`),
+and ``pid`` keeps each particle's original index so outputs can be written in a stable order.
+An array of length 0 stands for one the case does not need (``v_slide`` without a sliding
+lid, the engine's XSPH correction without XSPH, …): permutations pass it by.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from dataclasses import dataclass, fields
 from enum import IntEnum
 
 import numpy as np
+from numba import njit
 
 
 class Kind(IntEnum):
@@ -44,15 +47,14 @@ class Particles:
         :class:`Kind` of each particle.
     x_tank : (N, 2) float64
         Position in the tank frame at t = 0 [m]; wall particles are placed from it.
-    surface : (N,) float64
-        Height of the free surface above the particle at t = 0 [m] (hydrostatic start).
-    pid : (N,) int64
+    pid : (N,) int32
         Original index, unchanged by re-sorting.
     body : (N,) int16
         Solid a wall particle belongs to: 0 the tank, k + 1 baffle k; −1 for fluid.
-    v_slide : (N, 2) float64
+    v_slide : (N, 2) or (0, 2) float64
         Velocity relative to the tank, in the tank frame [m/s]: a sliding lid's wall
-        velocity, or a fluid particle's initial velocity (used once, at t = 0).
+        velocity, or a fluid particle's initial velocity (used once, at t = 0); emptied by the
+        engine after t = 0 when no wall slides.
     """
 
     x: np.ndarray
@@ -63,7 +65,6 @@ class Particles:
     h: np.ndarray
     kind: np.ndarray
     x_tank: np.ndarray
-    surface: np.ndarray
     pid: np.ndarray
     body: np.ndarray
     v_slide: np.ndarray
@@ -80,14 +81,69 @@ class Particles:
     def n_wall(self) -> int:
         return int(np.count_nonzero(self.kind == WALL))
 
-    def permute(self, order: np.ndarray, extra: list[np.ndarray] = ()) -> list[np.ndarray]:
-        """Reorder every per-particle array (and ``extra`` ones) by ``order`` in place."""
+    def arrays(self) -> list[np.ndarray]:
+        return [getattr(self, f.name) for f in fields(self)]
+
+    def keep(self, indices: np.ndarray) -> None:
+        """Keep only the particles ``indices`` (sorted), in that order (new arrays)."""
         for f in fields(self):
-            setattr(self, f.name, np.ascontiguousarray(getattr(self, f.name)[order]))
-        return [np.ascontiguousarray(a[order]) for a in extra]
+            a = getattr(self, f.name)
+            if len(a):
+                setattr(self, f.name, np.ascontiguousarray(a[indices]))
 
     def in_original_order(self, array: np.ndarray) -> np.ndarray:
         """``array`` (per particle, current order) rearranged by original index."""
         out = np.empty_like(array)
         out[self.pid] = array
         return out
+
+
+def permute_in_place(arrays: list[np.ndarray], order: np.ndarray) -> None:
+    """Reorder every array of ``arrays`` (first axis N, C-contiguous) so that ``new[k] =
+    old[order[k]]``, in place: no copy of any array, one byte per particle of bookkeeping.
+    Length-0 arrays (absent ones, see the module docstring) are passed by.
+
+    The permutation is split into its cycles once (:func:`_cycle_leaders`); each array is
+    then moved along every cycle with one element in hand (:func:`_permute_rows`).  After
+    the first sort a re-sort moves particles only a few places, so the cycles are short and
+    the accesses local."""
+    n = order.size
+    mark = np.empty(n, np.uint8)
+    _cycle_leaders(order, mark)
+    for a in arrays:
+        if not len(a):
+            continue
+        if a.shape[0] != n or not a.flags.c_contiguous:
+            raise ValueError(f"permute_in_place: array of shape {a.shape} for {n} particles")
+        _permute_rows(a.reshape(n, -1), order, mark)
+
+
+@njit(cache=True)
+def _cycle_leaders(order, mark):
+    """mark[k] = 2 for the first element of each cycle of ``order``, 1 for the others."""
+    mark[:] = 0
+    for k in range(order.size):
+        if mark[k]:
+            continue
+        mark[k] = 2
+        j = order[k]
+        while j != k:
+            mark[j] = 1
+            j = order[j]
+
+
+@njit(cache=True)
+def _permute_rows(a, order, mark):
+    """``a[k] = a_old[order[k]]`` along each cycle (leaders in ``mark``), column by column."""
+    for col in range(a.shape[1]):
+        for k in range(order.size):
+            if mark[k] != 2:
+                continue
+            held = a[k, col]
+            j = k
+            src = order[j]
+            while src != k:
+                a[j, col] = a[src, col]
+                j = src
+                src = order[j]
+            a[j, col] = held

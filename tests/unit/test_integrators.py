@@ -51,7 +51,8 @@ def _reference_step(engine, memo, t):
     s.rho[fluid] = rho0[fluid] + kick * e.drho[fluid]
     if dyn:
         s.rho[~fluid] = np.maximum(rho0[~fluid] + kick * e.drho[~fluid], e.rho0)
-    s.x[fluid] += dt * (s.v[fluid] + e.dx_xsph[fluid])
+    xsph = e.dx_xsph[fluid] if len(e.dx_xsph) else 0.0  # empty: the case has no XSPH
+    s.x[fluid] += dt * (s.v[fluid] + xsph)
     memo["dt"] = dt
     return dt
 

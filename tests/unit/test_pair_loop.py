@@ -37,7 +37,9 @@ def _both(engine):
     n = s.n
     out = []
     for fn in (compute_rates, compute_rates_gather):
-        res = [np.full((n, 2), np.nan), np.full(n, np.nan), np.full((n, 2), np.nan), np.full(n, np.nan)]
+        # without XSPH the correction array is empty (the engine allocates none)
+        xsph = np.full((n, 2) if sph.xsph > 0 else (0, 2), np.nan)
+        res = [np.full((n, 2), np.nan), np.full(n, np.nan), xsph, np.full(n, np.nan)]
         fn(*args, *res)
         out.append(res)
     return out
@@ -54,6 +56,9 @@ def test_pair_loop_equals_gather(name, overrides):
     engine.evaluate()
     pair, gather = _both(engine)
     for a, b, label in zip(pair, gather, ["acc", "drho", "xsph", "mu_max"]):
+        if label == "xsph" and case.sph.xsph == 0:
+            assert a.size == 0
+            continue
         assert np.all(np.isfinite(a)), label
         scale = max(np.max(np.abs(b)), 1e-30)
         assert np.max(np.abs(a - b)) <= 1e-9 * scale, label

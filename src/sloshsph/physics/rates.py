@@ -57,6 +57,7 @@ def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
     n = x.shape[0]
     support2 = support * support
     inv_gamma = 1.0 / gamma
+    has_xsph = dx_xsph.shape[0] > 0  # empty: no XSPH
     for i in prange(n):
         fluid_i = kind[i] == FLUID
         ax = 0.0
@@ -69,8 +70,9 @@ def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
             acc[i, 0] = 0.0
             acc[i, 1] = 0.0
             drho[i] = 0.0
-            dx_xsph[i, 0] = 0.0
-            dx_xsph[i, 1] = 0.0
+            if has_xsph:
+                dx_xsph[i, 0] = 0.0
+                dx_xsph[i, 1] = 0.0
             mu_max[i] = 0.0
             continue
         xi = x[i, 0]
@@ -147,8 +149,9 @@ def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
             acc[i, 0] = 0.0
             acc[i, 1] = 0.0
         drho[i] = dri
-        dx_xsph[i, 0] = xsx
-        dx_xsph[i, 1] = xsy
+        if has_xsph:
+            dx_xsph[i, 0] = xsx
+            dx_xsph[i, 1] = xsy
         mu_max[i] = mui
 
 
@@ -396,8 +399,9 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                 acc[i, 0] += ax_i
                 acc[i, 1] += ay_i
                 drho[i] += dr_i
-                dx_xsph[i, 0] += xs_i
-                dx_xsph[i, 1] += ys_i
+                if eps_xsph > 0.0:
+                    dx_xsph[i, 0] += xs_i
+                    dx_xsph[i, 1] += ys_i
                 if fluid_i and mu_i > mu_max[i]:
                     mu_max[i] = mu_i
 
@@ -450,6 +454,8 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind,
     the tank.  ``acc`` includes gravity for fluid particles; wall
     particles get zero acceleration.
     """
+    if eps_xsph > 0.0 and dx_xsph.shape[0] != x.shape[0]:
+        raise ValueError("compute_rates: XSPH needs dx_xsph of shape (N, 2)")
     if work is None:
         work = np.empty((x.shape[0], 2))
     if uniform_h is None:
@@ -471,12 +477,14 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy
     n = x.shape[0]
     P = work[:, 0]
     V = work[:, 1]
+    has_xsph = eps_xsph > 0.0  # else dx_xsph may be empty
     for i in prange(n):
         acc[i, 0] = 0.0
         acc[i, 1] = 0.0
         drho[i] = 0.0
-        dx_xsph[i, 0] = 0.0
-        dx_xsph[i, 1] = 0.0
+        if has_xsph:
+            dx_xsph[i, 0] = 0.0
+            dx_xsph[i, 1] = 0.0
         mu_max[i] = 0.0
         P[i] = pressure_over_rho2(p[i], rho[i])
         V[i] = m[i] / rho[i]
@@ -502,6 +510,7 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy
         else:
             acc[i, 0] = 0.0
             acc[i, 1] = 0.0
-            dx_xsph[i, 0] = 0.0
-            dx_xsph[i, 1] = 0.0
+            if has_xsph:
+                dx_xsph[i, 0] = 0.0
+                dx_xsph[i, 1] = 0.0
             mu_max[i] = 0.0
