@@ -76,7 +76,8 @@ def main() -> None:
         a[k] = a[k].astype(np.float32)
     out32 = [np.zeros_like(o, dtype=np.float32) for o in out]
     ms = timed(lambda: compute_rates(*a, *out32, work=np.zeros((s.n, 2), np.float32)), args.repeat)
-    err = [float(np.max(np.abs(o32 - r)) / max(np.max(np.abs(r)), 1e-30)) for o32, r in zip(out32, ref)]
+    err = [float(np.max(np.abs(o32 - r)) / max(np.max(np.abs(r)), 1e-30)) if r.size else 0.0
+           for o32, r in zip(out32, ref)]
     print(f"{'pair loop, float32 (positions float64)':<46} {ms:8.3f} ms   largest relative change: "
           f"acc {err[0]:.1e}, dρ/dt {err[1]:.1e}")
 

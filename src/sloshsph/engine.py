@@ -75,7 +75,7 @@ def build_particles(case: Case, tank: Tank) -> Particles:
                      x_tank=x.copy(), pid=np.arange(n_f + n_w, dtype=np.int32), body=body, v_slide=v_slide)
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def _rigid_motion(x, v, wall_acc, x_tank, v_slide, kind, move_fluid, px, py, dx_, dy_, vx_, vy_,
                   ax_, ay_, theta, omega, alpha):
     """Place wall particles (and, at t = 0, fluid ones) where the rigid tank puts them.
@@ -342,7 +342,7 @@ class Engine:
         self.grid.build(self.state.x)
 
 
-@njit(cache=True, fastmath=False, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=False, parallel=True)
 def adaptive_dt(acc, h, c, mu_max, kind, cfl, nu):
     n = h.size
     dt_f = np.inf
@@ -362,7 +362,7 @@ def adaptive_dt(acc, h, c, mu_max, kind, cfl, nu):
     return dt
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def health(x, rho, kind, rho0, ratio):
     """``(code, index)``: 0 fine, 1 NaN/Inf position or density, 2 density out of bounds."""
     for i in range(rho.size):
@@ -375,7 +375,7 @@ def health(x, rho, kind, rho0, ratio):
     return 0, 0
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def outside_box(x, kind, x0, x1, y0, y1):
     """Mask of fluid particles outside [x0, x1] × [y0, y1] (or not finite)."""
     out = np.zeros(x.shape[0], np.bool_)

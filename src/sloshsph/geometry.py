@@ -14,7 +14,6 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from matplotlib.path import Path as MplPath
 from numba import njit, prange
 
 from .motion import tank_frame_point
@@ -238,6 +237,8 @@ def baffle_polygon(baffle, tank: Tank) -> np.ndarray:
 def solid_particles(polygon: np.ndarray, spacing: float) -> np.ndarray:
     """Wall particles filling a solid: its outline moved Δx_vp/2 inwards, sampled at the
     spacing, plus a lattice of the interior; a plate thinner than 2Δx_vp gets one row."""
+    from matplotlib.path import Path as MplPath  # baffles only: the solver process stays lean
+
     path = MplPath(polygon)
     inner = offset_polyline(polygon, True, -0.5 * spacing)
     pts = [sample_polyline(inner, True, spacing)]
@@ -261,6 +262,8 @@ def solid_particles(polygon: np.ndarray, spacing: float) -> np.ndarray:
 
 def _nearest_inside(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     centre = polygon.mean(axis=0)
+    from matplotlib.path import Path as MplPath
+
     out = points.copy()
     path = MplPath(polygon)
     for k in range(len(points)):

@@ -29,7 +29,7 @@ from numba import njit, prange
 from .state import FLUID
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def _advance_density(rho, rho_from, drho, h, h_from, dt, kind, dynamic_walls, rho0, variable_h):
     """ρ = ρ_from + dt·ρ̇ (fluid, and dynamic walls clamped ≥ ρ0); h likewise if variable."""
     for i in prange(rho.size):
@@ -41,7 +41,7 @@ def _advance_density(rho, rho_from, drho, h, h_from, dt, kind, dynamic_walls, rh
             rho[i] = max(rho_from[i] + dt * drho[i], rho0)
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def _kick(v, v_from, acc, dt, kind):
     """v = v_from + dt·a for fluid particles."""
     for i in prange(v.shape[0]):
@@ -50,7 +50,7 @@ def _kick(v, v_from, acc, dt, kind):
             v[i, 1] = v_from[i, 1] + dt * acc[i, 1]
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def _drift(x, x_from, v, dx_xsph, dt, kind):
     """x = x_from + dt·(v + δx_XSPH) for fluid particles (``dx_xsph`` empty: no XSPH)."""
     xsph = dx_xsph.shape[0] > 0
@@ -65,7 +65,7 @@ def _drift(x, x_from, v, dx_xsph, dt, kind):
             x[i, 1] = x_from[i, 1] + dt * uy
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def _symplectic_density(rho, rho_from, drho, h, h_from, dt, kind, dynamic_walls, rho0, variable_h):
     """ρ^(n+1) = ρ^n(2 − ε)/(2 + ε), ε = −(ρ̇/ρ)^(n+½)Δt (DualSPHysics' symplectic update)."""
     for i in prange(rho.size):
@@ -80,7 +80,7 @@ def _symplectic_density(rho, rho_from, drho, h, h_from, dt, kind, dynamic_walls,
                 rho[i] = max(new, rho0)
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def _leapfrog_predict(v, rho, h, v_half, rho_half, h_half, acc, drho, half, kind, dynamic_walls,
                       rho0, variable_h):
     """Keep the half-step values (v, ρ, h → *_half) and predict those at t^n from them:
@@ -104,7 +104,7 @@ def _leapfrog_predict(v, rho, h, v_half, rho_half, h_half, acc, drho, half, kind
                 rho[i] = max(r + half * drho[i], rho0)
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def _leapfrog_finish(x, v, rho, h, v_from, rho_from, h_from, acc, drho, dx_xsph, kick, dt, kind,
                      dynamic_walls, rho0, variable_h):
     """Kick and drift in one pass: v = v_from + kick·a, ρ = ρ_from + kick·ρ̇ (h likewise),

@@ -8,8 +8,15 @@ import json
 import os
 from pathlib import Path
 
-import h5py
 import numpy as np
+
+
+def _h5py():
+    """h5py, imported when a snapshot file is first opened (a run without snapshots never
+    loads it: ~11 MiB less in the solver process)."""
+    import h5py
+
+    return h5py
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -65,7 +72,7 @@ class SnapshotWriter:
         if keep_first is not None and self._reopen(keep_first):
             return
         self.lost = keep_first is not None and keep_first > 0
-        self.file = h5py.File(self.tmp, "w")
+        self.file = _h5py().File(self.tmp, "w")
         for key, value in attrs.items():
             self.file.attrs[key] = value
         self.group = self.file.create_group("snapshots")
@@ -76,13 +83,13 @@ class SnapshotWriter:
             if not source.exists():
                 continue
             try:
-                with h5py.File(source, "r") as f:
+                with _h5py().File(source, "r") as f:
                     f["snapshots"]
             except (OSError, KeyError):
                 continue
             if source != self.tmp:
                 os.replace(source, self.tmp)
-            self.file = h5py.File(self.tmp, "a")
+            self.file = _h5py().File(self.tmp, "a")
             self.group = self.file["snapshots"]
             for name in list(self.group):
                 if int(name) >= keep_first:
@@ -117,7 +124,7 @@ class SnapshotWriter:
 def read_snapshots(path: Path) -> list[dict]:
     """All snapshots as dicts of arrays plus ``time``."""
     out = []
-    with h5py.File(path, "r") as f:
+    with _h5py().File(path, "r") as f:
         for name in sorted(f["snapshots"]):
             g = f["snapshots"][name]
             item = {key: g[key][...] for key in g}

@@ -42,7 +42,7 @@ _WENDLAND_NORM = 7.0 / (4.0 * math.pi)
 _GAUSS_NORM = 1.0 / math.pi
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def kernel_w_dw_inv(kid, r, inv_h):
     """``(W, dW/dr)`` of kernel ``kid`` at distance ``r`` given ``1/h`` (zero outside the
     support); the hot loops call this form to avoid divisions."""
@@ -70,7 +70,7 @@ def kernel_w_dw_inv(kid, r, inv_h):
     return w, -2.0 * q * inv_h * w
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def kernel_w_f_inv(kid, r, inv_h):
     """``(W, F)`` with ``F = (1/r)·dW/dr`` (so ∇_i W_ij = F·x_ij), given ``1/h``.  For the
     Wendland C2 kernel F needs no division: dW/dr = −5σ q t³/h and q/r = 1/h give
@@ -87,20 +87,20 @@ def kernel_w_f_inv(kid, r, inv_h):
     return w, dw / r
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def kernel_w_dw(kid, r, h):
     """Return ``(W(r, h), dW/dr(r, h))`` of kernel ``kid`` (zero outside the support)."""
     return kernel_w_dw_inv(kid, r, 1.0 / h)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def pair_smoothing_length(h_i, h_j, symmetrize_max):
     """h_ij of a pair: the mean (h_i + h_j)/2 (Liu & Liu 2003) or the larger of the two (the
     thesis' SMCS, ``sph.symmetrization = "max"``)."""
     return max(h_i, h_j) if symmetrize_max else 0.5 * (h_i + h_j)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kernel_values(kid, r, h):
     """Vectorised helper for tests and probes: W and dW/dr over an array of distances."""
     w = np.empty_like(r)

@@ -31,7 +31,7 @@ FLUID = 0
 DRY_THRESHOLD = 0.1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _shepard(px, py, x, p, m, rho, h, kind, cell_of, cell_start, order, x0, y0, inv_size,
              ncx, ncy, reach, kid, support):
     """(Σ p_j V_j W, Σ V_j W) at the point (px, py) over fluid particles."""
@@ -56,7 +56,7 @@ def _shepard(px, py, x, p, m, rho, h, kind, cell_of, cell_start, order, x0, y0, 
     return num, den
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sample_pressures(points, x, p, m, rho, h, kind, cell_of, cell_start, order, x0, y0,
                      inv_size, ncx, ncy, reach, kid, support, out):
     for k in range(points.shape[0]):
@@ -65,7 +65,7 @@ def sample_pressures(points, x, p, m, rho, h, kind, cell_of, cell_start, order, 
         out[k] = num / den if den >= DRY_THRESHOLD else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def surface_height(bottom, top, step, start, x, p, m, rho, h, kind, cell_of, cell_start, order,
                    x0, y0, inv_size, ncx, ncy, reach, kid, support):
     """Free-surface height along the segment bottom→top (lab frame): the first point above
@@ -93,7 +93,7 @@ def surface_height(bottom, top, step, start, x, p, m, rho, h, kind, cell_of, cel
     return length
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fluid_front(x, kind, moves, px, py, dx, dy, theta):
     """Largest tank-frame x of the fluid particles [m] (the surge front), without a copy of
     the positions."""
@@ -172,7 +172,7 @@ class ProbeSet:
         return values
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def wall_forces(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, ncx, ncy, reach,
                 kid, support, symmetrize_max, alpha, beta, nu, wall_mode, wall_strength, wall_r0,
                 lj_p1, lj_p2, out):

@@ -131,8 +131,9 @@ def mark_above(x, kind, pid, rim, moves, px, py, dx, dy, theta, spilled):
             spilled[pid[i]] = True
 
 
-def _warm_up(engine: Engine, probes: ProbeSet) -> float:
-    """Compile (or load from cache) every Numba kernel without changing the state [s]."""
+def _warm_up(engine: Engine, probes: ProbeSet, leaks: LeakCounter | None = None) -> float:
+    """Compile (or load from cache) every Numba kernel of the time loop without changing the
+    state [s]; with ``leaks``, those of the blow-up and leak checks too."""
     start = time.perf_counter()
     s = engine.state
     engine.evaluate()
@@ -153,6 +154,11 @@ def _warm_up(engine: Engine, probes: ProbeSet) -> float:
     engine.time_step()
     engine.check_health()
     probes.sample()
+    if leaks is not None:
+        engine.escaped()
+        leaks.counts()
+        if np.isfinite(leaks.rim):
+            leaks.update()  # the fluid starts inside the tank: marks nothing
     return time.perf_counter() - start
 
 
@@ -307,10 +313,10 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool | None = N
     probes = ProbeSet(engine)
     forces = ForceSet(engine) if output.forces else None
     loop = _Loop()
-    loop.compile_seconds = _warm_up(engine, probes)
+    leaks = LeakCounter(engine)
+    loop.compile_seconds = _warm_up(engine, probes, leaks)
     if forces is not None:
         forces.sample()
-    leaks = LeakCounter(engine)
     if checkpoint is not None:
         _restore(engine, integrator, leaks, loop, *checkpoint, probes, forces)
     elif output.checkpoint_interval > 0:

@@ -109,7 +109,8 @@ def permute_in_place(arrays: list[np.ndarray], order: np.ndarray) -> None:
     the accesses local."""
     n = order.size
     mark = np.empty(n, np.uint8)
-    _cycle_leaders(order, mark)
+    if not _cycle_leaders(order, mark):
+        raise ValueError("permute_in_place: order is not a permutation of 0 … N − 1")
     for a in arrays:
         if not len(a):
             continue
@@ -120,16 +121,21 @@ def permute_in_place(arrays: list[np.ndarray], order: np.ndarray) -> None:
 
 @njit(cache=True)
 def _cycle_leaders(order, mark):
-    """mark[k] = 2 for the first element of each cycle of ``order``, 1 for the others."""
+    """mark[k] = 2 for the first element of each cycle of ``order``, 1 for the others; False
+    when ``order`` is not a permutation (an index out of range, or one seen twice)."""
+    n = order.size
     mark[:] = 0
-    for k in range(order.size):
+    for k in range(n):
         if mark[k]:
             continue
         mark[k] = 2
         j = order[k]
         while j != k:
+            if j < 0 or j >= n or mark[j]:
+                return False
             mark[j] = 1
             j = order[j]
+    return True
 
 
 @njit(cache=True)

@@ -49,7 +49,7 @@ def resolve(case):
     return kqq, r0
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def coulomb_factor(r, r0, kqq):
     """Scalar s with a_i += s·x_ij: ``K·q_f·q_w / r³`` for r < r0, else 0."""
     if r >= r0 or r <= 0.0:

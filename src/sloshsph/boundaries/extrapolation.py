@@ -24,7 +24,7 @@ from ..neighbors import row_slice
 FLUID = 0
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def extrapolate_wall_pressure(x, v, rho, p, h, kind, wall_acc, v_visc, no_slip, cell_of, cell_start, order, ncx,
                               ncy, reach, kid, support, symmetrize_max, gx, gy, rho0, b, gamma):
     """Set ``p``, ``rho`` and the viscous velocity ``v_visc`` of every wall particle from its

@@ -28,7 +28,7 @@ def resolve(case):
     return depth, r0, cfg.p1, cfg.p2
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def lennard_jones_factor(r, r0, depth, p1, p2):
     """Scalar s with a_i += s·x_ij: ``D[(r0/r)^p1 − (r0/r)^p2]/r²`` for r < r0, else 0."""
     if r >= r0 or r <= 0.0:

@@ -8,7 +8,7 @@ from .lennard_jones import MODE as LENNARD_JONES
 from .lennard_jones import lennard_jones_factor
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def repulsion_factor(wall_mode, r, r0, strength, p1, p2):
     """Scalar s with a_fluid += s·(x_fluid − x_wall): the Coulomb force (the thesis), the
     Lennard-Jones force (Monaghan 1994), or 0 for walls without a repulsive force."""

@@ -3,13 +3,13 @@
 from numba import njit
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def continuity_term(m_j, dvx, dvy, gradx, grady):
     """``m_j·v_ij·∇_i W_ij``: one pair's share of dρ_i/dt (Monaghan 1992)."""
     return m_j * (dvx * gradx + dvy * grady)
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def density_diffusion_term(rho_i, rho_j, m_j, r, r2, dwdr, eta2, hij, c0, delta,
                            hydrostatic_diff):
     """δ-SPH diffusion of one fluid pair (Molteni & Colagrossi 2009).
@@ -22,7 +22,7 @@ def density_diffusion_term(rho_i, rho_j, m_j, r, r2, dwdr, eta2, hij, c0, delta,
             * (-r * dwdr) / (r2 + eta2))
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def hydrostatic_density_difference(x, rho0, inv_gamma):
     """ρ^H_ji = ρ0{[1 + x]^(1/γ) − 1}, x = ρ0·g·(x_j − x_i)/B (Fourtakas et al. 2019), by its
     binomial series to third order: |x| = ρ0·g·Δy/B is ~1e-3 across a kernel (c0 ≥ 10 u_max),

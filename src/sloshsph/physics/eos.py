@@ -14,19 +14,19 @@ def tait_b(rho0: float, c0: float, gamma: float) -> float:
     return rho0 * c0 * c0 / gamma
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def tait_pressure(rho, rho0, b, gamma):
     """Pressure [Pa] of density ``rho`` [kg/m³]."""
     return b * ((rho / rho0) ** gamma - 1.0)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, error_model="numpy", fastmath=True)
 def tait_density(p, rho0, b, gamma):
     """Inverse of :func:`tait_pressure`: density [kg/m³] of pressure ``p`` [Pa]."""
     return rho0 * (1.0 + p / b) ** (1.0 / gamma)
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def update_pressure(rho, p, c, rho0, b, gamma, c0):
     """Fill ``p`` and ``c`` (sound speed) from ``rho`` for every particle."""
     exponent = 0.5 * (gamma - 1.0)

@@ -3,7 +3,7 @@
 from numba import njit
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def pressure_term(p_i, rho_i, p_j, rho_j):
     """``p_i/ρ_i² + p_j/ρ_j²`` of the symmetric pressure gradient (Monaghan 1992).
 
@@ -12,13 +12,13 @@ def pressure_term(p_i, rho_i, p_j, rho_j):
     return pressure_over_rho2(p_i, rho_i) + pressure_over_rho2(p_j, rho_j)
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def pressure_over_rho2(p, rho):
     """``p/ρ²``: one particle's half of :func:`pressure_term`."""
     return p / (rho * rho)
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def artificial_viscosity(vdotx, r2, hij, eta2, c_mean, rho_mean, alpha, beta):
     """Monaghan (1992) artificial viscosity Π_ij, and μ_ij for the time-step limit.
 
@@ -31,7 +31,7 @@ def artificial_viscosity(vdotx, r2, hij, eta2, c_mean, rho_mean, alpha, beta):
     return 0.0, mu
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def laminar_viscosity(m_j, rho_i, rho_j, nu, xdotgrad, r2, eta2):
     """Laminar viscosity of Morris et al. (1997), in the form of Lo & Shao (2002).
 
@@ -40,7 +40,7 @@ def laminar_viscosity(m_j, rho_i, rho_j, nu, xdotgrad, r2, eta2):
     return m_j * 4.0 * nu * xdotgrad / ((rho_i + rho_j) * (r2 + eta2))
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def xsph_term(m_j, rho_i, rho_j, w):
     """XSPH weight ``(m_j/ρ̄_ij)·W_ij`` (Monaghan 1989): dx_i/dt = v_i − ε Σ_j weight·v_ij."""
     return m_j / (0.5 * (rho_i + rho_j)) * w

@@ -35,7 +35,7 @@ FLUID = 0
 DIFFUSION_NONE, DIFFUSION_MOLTENI, DIFFUSION_FOURTAKAS = 0, 1, 2
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
                   cell_of, cell_start, order, ncx, ncy, reach,
                   kid, support, symmetrize_max,
@@ -155,7 +155,7 @@ def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
         mu_max[i] = mui
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def summation_density(x, rho, m, h, kind, cell_of, cell_start, order, ncx, ncy, reach,
                       kid, support, symmetrize_max, out):
     """Shepard-normalised summation density of fluid particles (Colagrossi & Landrini 2003).
@@ -191,7 +191,7 @@ def summation_density(x, rho, m, h, kind, cell_of, cell_start, order, ncx, ncy, 
         out[i] = num / den
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def _one_side(partner, fb, rhob, Pb, vbx, vby, sx, sy, dvx, dvy, F, w, r, r2, inv_r2eta, hij, visc_pi,
               prm):
     """What particle ``b`` of a pair receives from its partner ``a``: (acc x, acc y, dρ/dt,
@@ -244,7 +244,7 @@ def _one_side(partner, fb, rhob, Pb, vbx, vby, sx, sy, dvx, dvy, F, w, r, r2, in
     return ax, ay, dr, xsx, xsy
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, error_model="numpy")
 def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                  cell_start, order, ncx, ncy, reach,
                  kid, support2, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
@@ -253,7 +253,11 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                  acc, drho, dx_xsph, mu_max):
     """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1`` (one
     contiguous block of particles: cells are numbered column by column), each pair once; both
-    particles receive their share."""
+    particles receive their share.
+
+    Like every physics kernel it is compiled with NumPy's error model: a float division by
+    zero gives inf or NaN (which the run's health check reports) instead of a test before each
+    division that would raise — the tests cost 6–8 % of this loop."""
     dynamic = wall_mode == DYNAMIC
     prm = (nu, eps_xsph, diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
            wall_mode, wall_strength, wall_r0, lj_p1, lj_p2)
@@ -406,7 +410,7 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                     mu_max[i] = mu_i
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _balance(cell_start, ncy, width, ncx, nstrips, colour, nthreads, bounds):
     """Split the strips of one colour (colour, colour + 2, …) into ``nthreads`` runs of
     consecutive strips holding about equal numbers of particles: ``bounds[t]:bounds[t+1]``
@@ -467,7 +471,7 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind,
                 acc, drho, dx_xsph, mu_max, work, get_num_threads())
 
 
-@njit(cache=True, fastmath=True, parallel=True)
+@njit(cache=True, fastmath=True, parallel=True, error_model="numpy")
 def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy, reach,
                 kid, support, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
                 diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
