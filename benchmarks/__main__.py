@@ -109,14 +109,21 @@ def main() -> None:
         dx, tf = 0.01, 0.05
         with tempfile.TemporaryDirectory() as tmp:
             py = run_pysph(python, Path(tmp), dx, tf, t)
-        ours = measure("benchmark-dam-break", full=True, end=tf, dx=dx, threads=t,
-                       overrides=["tank.height=4.0", "particles.boundary_layers=4"])
+        tank = ["tank.height=4.0", "particles.boundary_layers=4"]
+        ours = measure("benchmark-dam-break", full=True, end=tf, dx=dx, threads=t, overrides=tank)
+        # the example's own settings (PySPH 1.0b2 dam_break_2d, WCSPH scheme): c0 = 10·sqrt(2gH),
+        # α = 0.1, h = 1.3·dx, adaptive step at CFL 0.3 — the same physical time in as many steps
+        same = measure("benchmark-dam-break", full=True, end=tf, dx=dx, threads=t,
+                       overrides=tank + ["fluid.sound_speed=62.64", "sph.artificial_viscosity.alpha=0.1",
+                                         "sph.h_factor=1.3", "time.cfl=0.3"])
         if "error" in py:
             print(f"  PySPH 1.0b2 dam_break_2d (dx {dx}, {tf} s): {py['error']} — no ratio", flush=True)
             show(f"sloshsph, PySPH's tank and walls ({tf} s)", ours)
         else:
             show(f"PySPH 1.0b2 dam_break_2d (dx {dx}, {tf} s)", py)
             show(f"sloshsph, PySPH's tank and walls ({tf} s)", ours, f"{ours['rate'] / py['rate']:.2f}× PySPH")
+            show("sloshsph, also PySPH's c0, α, h and CFL", same,
+                 f"{same['rate'] / py['rate']:.2f}× PySPH; {py['wall'] / same['wall']:.2f}× less wall time")
 
     if "scaling" in parts:
         scaling_part(t, args.quick, show)
