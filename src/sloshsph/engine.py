@@ -144,7 +144,6 @@ class Engine:
         self.drho = np.zeros(n)
         # arrays a case may not need are empty (0 bytes per particle; every kernel checks)
         self.dx_xsph = np.zeros((n, 2) if sph.xsph > 0.0 else (0, 2))
-        self.mu_max = np.zeros(n)
         self.c = np.zeros(n)
         # prescribed wall acceleration [m/s²]: read by the wall-pressure extrapolation only
         self.wall_acc = np.zeros((n, 2) if self.extrapolate_walls else (0, 2))
@@ -155,6 +154,11 @@ class Engine:
         self._rho_work = np.zeros(n) if self.summation else np.zeros(0)
         self._pair_work = np.zeros((n, 2))  # the pair loop's per-particle p/ρ² and m/ρ
         self._uniform_h = bool(np.all(self.state.h == self.state.h[0]))
+        # with one h for all, the adaptive step needs only two maxima of the pair loop (see
+        # compute_rates); otherwise every particle's μ_max
+        self._fold_dt = self._uniform_h and not sph.variable_h and case.time.dt == "auto"
+        self.mu_max = np.zeros(0 if self._fold_dt else n)
+        self._a_max = self._cmu_max = 0.0
         self.grid = self._make_grid()
         self.steps_since_sort = 0
         self.place_walls(0.0, move_fluid=True)
@@ -281,19 +285,26 @@ class Engine:
         sph = self.case.sph
         if not self.extrapolate_walls:
             self.v_visc = s.v
-        compute_rates(s.x, s.v, self.v_visc, s.rho, s.p, self.c, s.m, s.h, s.kind, *self.grid.arrays(),
+        maxima = compute_rates(s.x, s.v, self.v_visc, s.rho, s.p, self.c, s.m, s.h, s.kind, *self.grid.arrays(),
                       self.kernel.kid, self.kernel.support, sym_max,
                       sph.artificial_viscosity.alpha, sph.artificial_viscosity.beta, self.nu,
                       sph.xsph, self.diffusion, self.delta, self.c0, self.rho0, self.b, self.gamma,
                       self.gx, self.gy, self.boundary.mode, self.wall_strength, self.wall_r0,
                       self.lj_p1, self.lj_p2, self.acc, self.drho, self.dx_xsph, self.mu_max,
                       work=self._pair_work, uniform_h=False if sph.variable_h else self._uniform_h)
+        self._a_max, self._cmu_max = maxima
 
     def time_step(self) -> float:
         """Adaptive step (Monaghan 1992): CFL·min(sqrt(h/|a|), h/(c + max μ)), viscous limit."""
         if self.case.time.dt != "auto":
             return float(self.case.time.dt)
         s = self.state
+        if self._fold_dt:  # the same minima, from the pair loop's maxima (exact: see compute_rates)
+            h = float(s.h[0])
+            dt_f = math.sqrt(h / self._a_max) if self._a_max > 0.0 else math.inf
+            dt_cv = h / self._cmu_max if self._cmu_max > 0.0 else math.inf
+            dt = self.case.time.cfl * min(dt_f, dt_cv)
+            return min(dt, 0.125 * h * h / self.nu) if self.nu > 0.0 else dt
         return adaptive_dt(self.acc, s.h, self.c, self.mu_max, s.kind, self.case.time.cfl, self.nu)
 
     def check_health(self) -> str | None:

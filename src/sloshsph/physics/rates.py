@@ -253,12 +253,15 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                  acc, drho, dx_xsph, mu_max):
     """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1`` (one
     contiguous block of particles: cells are numbered column by column), each pair once; both
-    particles receive their share.
+    particles receive their share.  Returns max over the fluid particles of the strip's pairs
+    of c + μ (the CFL limit's denominator, :func:`compute_rates`); ``mu_max`` empty: only that.
 
     Like every physics kernel it is compiled with NumPy's error model: a float division by
     zero gives inf or NaN (which the run's health check reports) instead of a test before each
     division that would raise — the tests cost 6–8 % of this loop."""
     dynamic = wall_mode == DYNAMIC
+    keep_mu = mu_max.shape[0] > 0
+    c_mu = 0.0
     prm = (nu, eps_xsph, diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
            wall_mode, wall_strength, wall_r0, lj_p1, lj_p2)
     h0 = h[0]
@@ -375,7 +378,9 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                             acc[j, 0] += a_jx
                             acc[j, 1] += a_jy
                             drho[j] += d_j
-                            mu_max[j] = max(mu_max[j], mu)
+                            if keep_mu:
+                                mu_max[j] = max(mu_max[j], mu)
+                            c_mu = max(c_mu, c[j] + mu)
                             continue
                         if fluid_i or dynamic:
                             a_x, a_y, d_r, s_x, s_y = _one_side(
@@ -399,15 +404,21 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                             if eps_xsph > 0.0:
                                 dx_xsph[j, 0] += s_x
                                 dx_xsph[j, 1] += s_y
-                            mu_max[j] = max(mu_max[j], mu)  # read for fluid particles only
+                            if keep_mu:
+                                mu_max[j] = max(mu_max[j], mu)  # read for fluid particles only
+                            if fluid_j:
+                                c_mu = max(c_mu, c[j] + mu)
                 acc[i, 0] += ax_i
                 acc[i, 1] += ay_i
                 drho[i] += dr_i
                 if eps_xsph > 0.0:
                     dx_xsph[i, 0] += xs_i
                     dx_xsph[i, 1] += ys_i
-                if fluid_i and mu_i > mu_max[i]:
-                    mu_max[i] = mu_i
+                if fluid_i:
+                    if keep_mu and mu_i > mu_max[i]:
+                        mu_max[i] = mu_i
+                    c_mu = max(c_mu, c[i] + mu_i)
+    return c_mu
 
 
 @njit(cache=True, error_model="numpy")
@@ -457,6 +468,11 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind,
     particles (T threads; see :func:`_balance`), which balances fluid that fills only part of
     the tank.  ``acc`` includes gravity for fluid particles; wall
     particles get zero acceleration.
+
+    Returns ``(a_max, cmu_max)``: the largest |a| and the largest c_i + μ_max,i over the fluid
+    particles, from which :meth:`~sloshsph.engine.Engine.time_step` takes the step when h is
+    uniform: min_i h/(c_i + μ_max,i) = h/max_i(c_i + μ_max,i) and min_i sqrt(h/|a_i|) =
+    sqrt(h/max|a|) (rounding is monotone, so both are exact); ``mu_max`` may then be empty.
     """
     if eps_xsph > 0.0 and dx_xsph.shape[0] != x.shape[0]:
         raise ValueError("compute_rates: XSPH needs dx_xsph of shape (N, 2)")
@@ -464,11 +480,11 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind,
         work = np.empty((x.shape[0], 2))
     if uniform_h is None:
         uniform_h = bool(h.size and np.all(h == h[0]))
-    _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy, reach,
-                kid, support, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
-                diffusion, delta * c0, rho0 / b, rho0, 1.0 / gamma, gx, gy,
-                wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
-                acc, drho, dx_xsph, mu_max, work, get_num_threads())
+    return _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy, reach,
+                       kid, support, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
+                       diffusion, delta * c0, rho0 / b, rho0, 1.0 / gamma, gx, gy,
+                       wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
+                       acc, drho, dx_xsph, mu_max, work, get_num_threads())
 
 
 @njit(cache=True, fastmath=True, parallel=True, error_model="numpy")
@@ -482,6 +498,7 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy
     P = work[:, 0]
     V = work[:, 1]
     has_xsph = eps_xsph > 0.0  # else dx_xsph may be empty
+    keep_mu = mu_max.shape[0] > 0
     for i in prange(n):
         acc[i, 0] = 0.0
         acc[i, 1] = 0.0
@@ -489,32 +506,42 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy
         if has_xsph:
             dx_xsph[i, 0] = 0.0
             dx_xsph[i, 1] = 0.0
-        mu_max[i] = 0.0
+        if keep_mu:
+            mu_max[i] = 0.0
         P[i] = pressure_over_rho2(p[i], rho[i])
         V[i] = m[i] / rho[i]
     support2 = support * support
     width = max(reach, 1)
     nstrips = (ncx + width - 1) // width
     bounds = np.empty(nthreads + 1, np.int64)
+    c_mu = np.zeros(nthreads)  # per thread: no shared write
     for colour in range(2):
         _balance(cell_start, ncy, width, ncx, nstrips, colour, nthreads, bounds)
         for t in prange(nthreads):
             for k in range(bounds[t], bounds[t + 1]):
                 s = colour + 2 * k
-                _strip_pairs(s * width, min((s + 1) * width, ncx), x, v, v_visc, rho, c, m, h, kind, P, V,
+                c_mu[t] = max(c_mu[t], _strip_pairs(s * width, min((s + 1) * width, ncx), x, v, v_visc, rho, c, m, h, kind, P, V,
                              cell_start, order, ncx, ncy, reach,
                              kid, support2, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
                              diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
                              wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
-                             acc, drho, dx_xsph, mu_max)
+                             acc, drho, dx_xsph, mu_max))
+    a_max = 0.0
+    c_max = 0.0  # a fluid particle without neighbours: c + 0
     for i in prange(n):
         if kind[i] == FLUID:
-            acc[i, 0] += gx
-            acc[i, 1] += gy
+            ax = acc[i, 0] + gx
+            ay = acc[i, 1] + gy
+            acc[i, 0] = ax
+            acc[i, 1] = ay
+            a_max = max(a_max, math.sqrt(ax * ax + ay * ay))
+            c_max = max(c_max, c[i])
         else:
             acc[i, 0] = 0.0
             acc[i, 1] = 0.0
             if has_xsph:
                 dx_xsph[i, 0] = 0.0
                 dx_xsph[i, 1] = 0.0
-            mu_max[i] = 0.0
+            if keep_mu:
+                mu_max[i] = 0.0
+    return a_max, max(c_max, c_mu.max())
