@@ -54,7 +54,7 @@ def main() -> None:
                           sph.artificial_viscosity.alpha, sph.artificial_viscosity.beta, e.nu,
                           sph.xsph, e.diffusion, e.delta, e.c0, e.rho0, e.b, e.gamma, e.gx, e.gy,
                           e.boundary.mode, e.wall_strength, e.wall_r0, e.lj_p1, e.lj_p2)
-    out = (e.acc, e.drho, e.dx_xsph, e.mu_max)
+    out = (e.acc, e.drho, e.dx_xsph, np.zeros(s.n))  # μ_max as the gather form and adaptive_dt use it
     rows = {
         "whole step (leap-frog)": lambda: integrator.step(t),
         "cell binning": lambda: e.grid.build(s.x),

@@ -82,34 +82,69 @@ class CellGrid:
         return (self.cell_of, self.cell_start, self.order, self.ncx, self.ncy, self.reach)
 
 
+PARALLEL_CELLS = 1 << 20  # grids with at least this many cells zero and scan them in parallel
+
+
 @njit(cache=True, parallel=True)
 def bin_particles(x, x0, y0, inv_size, ncx, ncy, cell_of, cell_start, order):
     """Counting sort of particles into cells (stable: by index within a cell), cells numbered
     column by column (``cx·ncy + cy``).
 
-    The cell of every particle is computed in parallel; then one serial pass counts, one
-    prefix sum turns the counts into the end of each cell, and placing the particles in
-    reverse order moves each cell's end back to its start (no second pass over the cells)."""
+    The cell of every particle is computed in parallel; one serial pass counts; the prefix
+    sum that turns the counts into the end of each cell runs in parallel blocks of cells on
+    grids of ≥ PARALLEL_CELLS cells (a large, mostly empty tank has several cells per particle, and this pass over them was
+    the binning's largest part at 4·10⁶ particles); placing the particles in reverse order
+    then moves each cell's end back to its start (no second pass over the cells)."""
     n = x.shape[0]
     ncells = ncx * ncy
+    large = ncells >= PARALLEL_CELLS  # below: a parallel region costs more than it saves
+    if large:
+        for c in prange(ncells):
+            cell_start[c] = 0
+    else:
+        cell_start[:] = 0
     for i in prange(n):
         cx = int((x[i, 0] - x0) * inv_size)
         cy = int((x[i, 1] - y0) * inv_size)
         cx = min(max(cx, 0), ncx - 1)
         cy = min(max(cy, 0), ncy - 1)
         cell_of[i] = cx * ncy + cy
-    cell_start[:] = 0
     for i in range(n):
         cell_start[cell_of[i]] += 1
-    total = 0
-    for c in range(ncells):
-        total += cell_start[c]
-        cell_start[c] = total
+    if large:
+        _inclusive_scan(cell_start, ncells)
+    else:
+        total = 0
+        for c in range(ncells):
+            total += cell_start[c]
+            cell_start[c] = total
     cell_start[ncells] = n
     for i in range(n - 1, -1, -1):
         c = cell_of[i]
         cell_start[c] -= 1
         order[cell_start[c]] = i
+
+
+@njit(cache=True, parallel=True)
+def _inclusive_scan(a, count):
+    """a[k] = a[0] + … + a[k] for k < ``count``, in place: each of B blocks sums itself, the
+    block totals are scanned serially, and each block adds its offset while it scans
+    (integer sums: the same result as one serial pass)."""
+    blocks = max(1, min(count // 65536, 64))
+    size = (count + blocks - 1) // blocks
+    totals = np.zeros(blocks + 1, a.dtype)
+    for b in prange(blocks):
+        s = 0
+        for k in range(b * size, min((b + 1) * size, count)):
+            s += a[k]
+        totals[b + 1] = s
+    for b in range(blocks):
+        totals[b + 1] += totals[b]
+    for b in prange(blocks):
+        s = totals[b]
+        for k in range(b * size, min((b + 1) * size, count)):
+            s += a[k]
+            a[k] = s
 
 
 @njit(cache=True, inline="always")

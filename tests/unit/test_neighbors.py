@@ -42,3 +42,16 @@ def test_single_cell_grid_is_all_pairs():
         expected[i] += 1
         expected[j] += 1
     assert np.array_equal(counts, expected)
+
+
+@pytest.mark.parametrize("count", [0, 1, 5, 65535, 3 * 65536 + 7, 2_000_001])
+def test_blocked_prefix_sum_equals_cumsum(count):
+    """The binning's parallel prefix sum (blocks of cells) against NumPy's serial cumsum:
+    integer sums, so exactly equal; sizes below, at and across the block size."""
+    from sloshsph.neighbors import _inclusive_scan
+
+    a = np.random.default_rng(count).integers(0, 5, count + 1).astype(np.int32)
+    expected = np.cumsum(a[:count]).astype(np.int32)
+    last = a[count]
+    _inclusive_scan(a, count)
+    assert np.array_equal(a[:count], expected) and a[count] == last

@@ -58,6 +58,7 @@ def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
     support2 = support * support
     inv_gamma = 1.0 / gamma
     has_xsph = dx_xsph.shape[0] > 0  # empty: no XSPH
+    keep_mu = mu_max.shape[0] > 0  # empty: not wanted
     for i in prange(n):
         fluid_i = kind[i] == FLUID
         ax = 0.0
@@ -73,7 +74,8 @@ def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
             if has_xsph:
                 dx_xsph[i, 0] = 0.0
                 dx_xsph[i, 1] = 0.0
-            mu_max[i] = 0.0
+            if keep_mu:
+                mu_max[i] = 0.0
             continue
         xi = x[i, 0]
         yi = x[i, 1]
@@ -152,7 +154,8 @@ def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
         if has_xsph:
             dx_xsph[i, 0] = xsx
             dx_xsph[i, 1] = xsy
-        mu_max[i] = mui
+        if keep_mu:
+            mu_max[i] = mui
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
