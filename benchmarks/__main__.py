@@ -14,8 +14,8 @@ ratio — and the derived figures:
 * PySPH's ``dam_break_2d`` example (installed into ``.bench/pysph`` on first use, see
   ``benchmarks/pysph_side.py``) and the same dam break in sloshsph, same spacing, same
   simulated time: the ratio of particle-steps/s;
-* scaling: cost per particle-step from ~10⁴ to ~4·10⁶ particles, and peak RSS per particle
-  at ~10⁶ (each size in its own process, so each peak is its own);
+* scaling: cost per particle-step from ~10⁴ to ~4·10⁶ particles (each size in its own
+  process, so each peak is its own), and peak RSS per particle at 10⁶ fluid particles;
 * parallel efficiency: the 20 000- and 80 000-particle cases on 1 and on N threads;
 * what moving tanks, probes and repulsive walls cost at equal particle count.
 
@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import subprocess
@@ -146,9 +147,18 @@ def scaling_part(t: int, quick: bool, show) -> None:
     print(f"  cost per particle-step: {min(cost):.0f}–{max(cost):.0f} ns (spread "
           f"{100 * (max(cost) / min(cost) - 1):.0f} %) from {scaling[0]['particles']} to "
           f"{scaling[-1]['particles']} particles", flush=True)
-    million = min(scaling, key=lambda r: abs(np.log(r["particles"] / 1e6)))
-    print(f"  peak RSS at {million['particles']} particles: {million['peak_rss'] / million['particles']:.0f} "
-          "bytes per particle", flush=True)
+    # memory at 10⁶ particles (the target's size: 2 m² of fluid at dx = sqrt(2·10⁻⁶) m)
+    million = measure("benchmark-dam-break", dx=round(math.sqrt(2.0e-6), 7), steps=5, threads=t)
+    show("memory, 10⁶ fluid particles", million)
+    n = million["particles"]
+    line = f"  peak RSS at {n} particles: {million['peak_rss'] / n:.0f} bytes per particle"
+    if million.get("rss_file"):
+        line += f" ({million['rss_file'] / 2**20:.0f} MiB of it shared-library code, mostly LLVM's)"
+    if not quick:
+        big, bigger = scaling[-2], scaling[-1]
+        marginal = (bigger["peak_rss"] - big["peak_rss"]) / (bigger["particles"] - big["particles"])
+        line += f"; marginal {marginal:.0f} B per particle from {big['particles']} to {bigger['particles']}"
+    print(line, flush=True)
 
 
 

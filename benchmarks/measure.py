@@ -4,7 +4,8 @@ own:
     python -m benchmarks.measure CASE [--dx DX] [--steps N | --full] [--set KEY=VALUE ...]
 
 prints one JSON line: particles, steps, wall seconds (compile/load excluded), particle-steps/s,
-compile/load seconds, peak RSS [bytes] and Numba threads.  ``--full`` runs the case to its end
+compile/load seconds, peak RSS and resident file-backed pages at the end [bytes] and Numba
+threads.  ``--full`` runs the case to its end
 time through :func:`sloshsph.simulation.run` (what ``sloshsph run`` does, outputs off);
 otherwise N steps of the bare engine are timed after three settling steps (``--repeat R``:
 R chunks of N steps, the fastest kept).
@@ -22,6 +23,19 @@ import numba
 
 def _peak_rss() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def _rss_file() -> int | None:
+    """Resident file-backed pages now [bytes] (Linux: shared-library code, mostly LLVM's),
+    the part of the RSS that does not grow with the particles."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("RssFile:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
 
 
 def measure_steps(name: str, dx: float | None, steps: int, overrides: list[str], repeat: int = 1) -> dict:
@@ -77,7 +91,7 @@ def main() -> None:
         row = measure_full(args.case, args.dx, args.set, args.end)
     else:
         row = measure_steps(args.case, args.dx, args.steps, args.set, args.repeat)
-    row.update(peak_rss=_peak_rss(), threads=numba.get_num_threads())
+    row.update(peak_rss=_peak_rss(), rss_file=_rss_file(), threads=numba.get_num_threads())
     print(json.dumps(row))
 
 

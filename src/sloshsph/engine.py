@@ -165,6 +165,8 @@ class Engine:
         s = self.state
         if not np.any(s.v_slide[s.kind == WALL]):
             s.v_slide = np.zeros((0, 2))  # fluid's initial velocities are in v now; no wall slides
+        if not self.motion.moves:
+            s.x_tank = np.zeros((0, 2))  # a tank at rest is placed once: its frame is the lab's
         if case.sph.sort_interval and case.sph.neighbors == "cell_list":
             # start in cell order: particles are built row by row, the pair loop walks cells
             # column by column
@@ -186,6 +188,15 @@ class Engine:
         _rigid_motion(s.x, s.v, self.wall_acc, s.x_tank, s.v_slide, s.kind, move_fluid,
                       self.pivot[0], self.pivot[1], k.d[0], k.d[1], k.dv[0], k.dv[1], k.da[0],
                       k.da[1], k.theta, k.omega, k.alpha)
+
+    def frame(self) -> tuple[bool, float, float, float, float, float]:
+        """The tank's pose for the Numba passes that work in the tank frame without copying
+        the positions: ``(moves, pivot x, pivot y, displacement x, y, roll angle)`` at the time
+        of the last :meth:`place_walls` (the tank at rest when it does not move)."""
+        if not self.motion.moves:
+            return False, float(self.pivot[0]), float(self.pivot[1]), 0.0, 0.0, 0.0
+        k = self.kin
+        return True, float(self.pivot[0]), float(self.pivot[1]), float(k.d[0]), float(k.d[1]), float(k.theta)
 
     def to_tank_frame(self, points: np.ndarray) -> np.ndarray:
         """Laboratory-frame points → tank frame at the current time."""

@@ -87,15 +87,11 @@ class Tank:
         points = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
         return _distances(points, self.segments().reshape(-1, 4))
 
-    def fluid_outside(self, x: np.ndarray, kind: np.ndarray, grow: float, kin, pivot) -> np.ndarray:
-        """Mask of the fluid particles (laboratory-frame positions ``x``, tank at ``kin``
-        about ``pivot``; ``kin`` None: the tank at rest) outside the tank grown by ``grow``
-        [m]: :meth:`contains` with margin −grow, one pass, no copy of the positions."""
-        moves = kin is not None
-        d = kin.d if moves else (0.0, 0.0)
-        theta = kin.theta if moves else 0.0
-        return _fluid_outside(x, kind, self.outline(), self.segments().reshape(-1, 4), float(grow), moves,
-                              float(pivot[0]), float(pivot[1]), float(d[0]), float(d[1]), theta)
+    def fluid_outside(self, x: np.ndarray, kind: np.ndarray, grow: float, frame) -> np.ndarray:
+        """Mask of the fluid particles (laboratory-frame positions ``x``, the tank's pose
+        ``frame`` as :meth:`sloshsph.engine.Engine.frame` gives it) outside the tank grown by
+        ``grow`` [m]: :meth:`contains` with margin −grow, one pass, no copy of the positions."""
+        return _fluid_outside(x, kind, self.outline(), self.segments().reshape(-1, 4), float(grow), *frame)
 
     def floor_at(self, x: float) -> float:
         """Lowest wall height at abscissa x (the tank bottom under a baffle) [m]."""

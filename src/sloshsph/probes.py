@@ -156,11 +156,7 @@ class ProbeSet:
                 k_pressure += 1
             elif kind == "front":
                 if front is None:
-                    k = e.kin
-                    moves = e.motion.moves
-                    front = float(fluid_front(s.x, s.kind, moves, e.pivot[0], e.pivot[1],
-                                              k.d[0] if moves else 0.0, k.d[1] if moves else 0.0,
-                                              k.theta if moves else 0.0))
+                    front = float(fluid_front(s.x, s.kind, *e.frame()))
                 values.append(front)
             else:
                 gauge_x = self.elevation_x[k_elev]

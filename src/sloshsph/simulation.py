@@ -87,17 +87,14 @@ class LeakCounter:
     def update(self) -> None:
         e = self.engine
         if np.isfinite(self.rim):
-            k = e.kin
-            mark_above(e.state.x, e.state.kind, e.state.pid, self.rim, e.motion.moves, float(e.pivot[0]),
-                       float(e.pivot[1]), float(k.d[0]), float(k.d[1]), k.theta, self.spilled)
+            mark_above(e.state.x, e.state.kind, e.state.pid, self.rim, *e.frame(), self.spilled)
 
     def _outside(self) -> tuple[np.ndarray, np.ndarray]:
         """(indices of fluid particles outside the tank grown by the first wall layer, whether
         each was seen above the rim)."""
         e = self.engine
         s = e.state
-        mask = e.tank.fluid_outside(s.x, s.kind, e.case.first_layer_offset(), e.kin if e.motion.moves else None,
-                                    e.pivot)
+        mask = e.tank.fluid_outside(s.x, s.kind, e.case.first_layer_offset(), e.frame())
         outside = np.nonzero(mask)[0]
         return outside, self.spilled[s.pid[outside]]
 

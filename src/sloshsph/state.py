@@ -45,8 +45,9 @@ class Particles:
         Smoothing length [m].
     kind : (N,) int8
         :class:`Kind` of each particle.
-    x_tank : (N, 2) float64
-        Position in the tank frame at t = 0 [m]; wall particles are placed from it.
+    x_tank : (N, 2) or (0, 2) float64
+        Position in the tank frame at t = 0 [m]; wall particles are placed from it.  Emptied
+        by the engine after t = 0 when the tank does not move (it is placed once).
     pid : (N,) int32
         Original index, unchanged by re-sorting.
     body : (N,) int16

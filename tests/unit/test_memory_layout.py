@@ -100,3 +100,27 @@ def test_tank_contains_matches_matplotlib_and_distances():
             expected = (ref_inside & (d_ref >= margin)) if margin > 0 else (ref_inside | (d_ref <= -margin))
             away = np.abs(d_ref - abs(margin)) > 1e-9
             assert np.array_equal(tank.contains(pts, margin)[clear & away], expected[clear & away])
+
+
+def test_tank_frame_positions_only_for_a_moving_tank_and_its_pose():
+    """A tank at rest is placed once, so its tank-frame positions are dropped (16 B per
+    particle); a moving tank keeps them, and ``Engine.frame`` gives the pose the copy-free
+    tank-frame passes use: the fluid they find outside the tank is what the NumPy transform
+    followed by ``Tank.contains`` finds (exact: the same arithmetic)."""
+    rest = Engine(resolve_case("hydrostatic", ["output.snapshots=false"], dx=0.02))
+    assert rest.state.x_tank.shape == (0, 2)
+    assert rest.frame() == (False, float(rest.pivot[0]), float(rest.pivot[1]), 0.0, 0.0, 0.0)
+    e = Engine(resolve_case("hydrostatic", ["motion.type='roll'", "motion.amplitude=5.0", "motion.period=1.5",
+                                            "output.snapshots=false"], dx=0.02))
+    s = e.state
+    assert s.x_tank.shape == (s.n, 2)
+    e.place_walls(0.4)
+    moves, px, py, dx, dy, theta = e.frame()
+    assert moves and theta == e.motion.at(0.4).theta != 0.0
+    rng = np.random.default_rng(5)
+    x = s.x + rng.normal(scale=0.02, size=s.x.shape)  # some fluid pushed through the walls
+    grow = 0.005
+    outside = e.tank.fluid_outside(x, s.kind, grow, e.frame())
+    fluid = s.kind == 0
+    expected = fluid & ~e.tank.contains(e.to_tank_frame(x), margin=-grow)
+    assert outside.any() and np.array_equal(outside, expected)
