@@ -29,14 +29,19 @@ def compare(folders: list[Path], probe: str, out_png: Path, window: tuple[float,
 
     The peak is the maximum of the probe over ``window`` (default: the whole run); the
     reduction is ``100·(1 − peak/peak_reference)`` with the first folder as the reference.
+    Runs are named by their case, and by case and folder when several runs of one case are
+    compared.  In the JSON file an open window end (``--from`` without ``--to``) is ``null``.
     """
     from .plots import plot_comparison
 
     runs = []
-    for folder in folders:
-        name, data = load_run(Path(folder))
+    loaded = [(Path(folder), *load_run(Path(folder))) for folder in folders]
+    names = [name for _, name, _ in loaded]
+    for folder, name, data in loaded:
         if probe not in data:
             raise CompareError(f"--probe: {folder} has no probe {probe!r} (has {', '.join(list(data)[1:])})")
+        if names.count(name) > 1:  # runs of one case (other settings): told apart by folder
+            name = f"{name} ({folder})"
         runs.append((name, data))
     result = {}
     reference = None

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import os
 from pathlib import Path
 
@@ -50,7 +51,20 @@ def read_probes_csv(path: Path) -> dict[str, np.ndarray]:
 
 
 def write_json(path: Path, data: dict) -> None:
-    atomic_write_text(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
+    """``data`` as standard JSON (RFC 8259): a non-finite number — an open window end, a
+    quantity that does not exist — is written as ``null``, which every JSON reader accepts
+    (``Infinity``/``NaN`` are Python's extension, refused by strict parsers such as jq's)."""
+    atomic_write_text(path, json.dumps(_finite(data), indent=2, sort_keys=False, allow_nan=False) + "\n")
+
+
+def _finite(value):
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    return value
 
 
 class SnapshotWriter:

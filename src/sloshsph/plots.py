@@ -120,6 +120,12 @@ def plot_probes(path: Path, probes: dict[str, np.ndarray], case, references: dic
     plt.close(fig)
 
 
+def _signed_percent(change: float) -> str:
+    """A change in per cent with its sign: "−74 %" (lower), "+12 %" (higher), "±0 %"."""
+    text = f"{change:+.0f}"
+    return "±0 %" if text in ("+0", "-0") else text.replace("-", "−") + " %"
+
+
 def plot_comparison(path: Path, runs: list, probe: str, peaks: dict) -> None:
     """One probe's history for several runs on the same axes, peak reductions in the legend."""
     fig, ax = plt.subplots(figsize=(9, 4.2), constrained_layout=True)
@@ -128,7 +134,7 @@ def plot_comparison(path: Path, runs: list, probe: str, peaks: dict) -> None:
         info = peaks[name]
         label = f"{name}: peak {info['peak']:.0f} Pa"
         if k:
-            label += f" ({info['reduction_percent']:+.0f} % vs first)".replace("+-", "−").replace("(+", "(−")
+            label += f" ({_signed_percent(-info['reduction_percent'])} vs first)"
         ax.plot(data["time"], data[probe], lw=0.9, label=label)
         ax.plot(info["peak_time"], info["peak"], "v", color=ax.lines[-1].get_color(), ms=6)
         top.append(np.percentile(data[probe], 99.7))

@@ -116,3 +116,40 @@ def test_vtk_command(folder):
     (folder / "particles.pvd").unlink()
     result = CliRunner().invoke(app, ["vtk", str(folder)])
     assert result.exit_code == 0 and (folder / "particles.pvd").is_file()
+
+
+def test_compare_writes_standard_json(folder, tmp_path):
+    """``sloshsph compare`` with an open window (``--from`` only): the JSON beside the figure
+    is standard JSON (an open end is null, not Python's ``Infinity``, which strict readers
+    refuse), and a run compared with itself has the same peak, reduction 0."""
+    import json
+
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(folder, copy)
+    out = tmp_path / "cmp.png"
+    result = CliRunner().invoke(app, ["compare", str(folder), str(copy), "--probe", "left_20mm",
+                                      "--from", "0.2", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert out.stat().st_size > 0
+
+    def refuse(token):
+        raise ValueError(f"non-standard JSON constant {token}")
+
+    data = json.loads(out.with_suffix(".json").read_text(), parse_constant=refuse)
+    assert data["window"] == [0.2, None]
+    # two runs of one case are told apart by their folders, not merged into one entry
+    assert list(data["runs"]) == [f"kishev-2006-baffle-0.1 ({folder})", f"kishev-2006-baffle-0.1 ({copy})"]
+    first, second = data["runs"].values()
+    assert first["peak"] > 0.0 and second["peak"] == first["peak"] and second["reduction_percent"] == 0.0
+
+
+def test_comparison_legend_signs():
+    """The legend gives the change of the peak against the first run: a lower peak (a
+    positive reduction) is negative."""
+    from sloshsph.plots import _signed_percent
+
+    assert _signed_percent(-74.0) == "−74 %"
+    assert _signed_percent(12.4) == "+12 %"
+    assert _signed_percent(-0.2) == _signed_percent(0.0) == "±0 %"
