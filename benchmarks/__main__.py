@@ -1,9 +1,12 @@
 """sloshsph speed, side by side with DualSPHysics and PySPH on this machine.
 
-    python -m benchmarks [--quick] [--no-pysph] [--threads N] [--only PART ...]   (also: make bench)
+    python -m benchmarks [--quick] [--no-pysph] [--threads N] [--only PART ...] [--passes K]
+    (also: make bench)
 
 ``--only`` runs some parts of the table: ``main``, ``pysph``, ``scaling``, ``parallel``,
-``variants`` (default: all).
+``variants`` (default: all).  ``--passes K`` (default 2) measures the main run, every size and
+every variant K times, in separate passes over the list, and keeps the fastest of each: the
+machine is shared, and a disturbance during one measurement slows it by up to 30 %.
 
 Prints one table — case, particles, steps, wall seconds, particle-steps/s, peak memory,
 ratio — and the derived figures:
@@ -16,8 +19,10 @@ ratio — and the derived figures:
   simulated time: the ratio of particle-steps/s;
 * scaling: cost per particle-step from ~10⁴ to ~4·10⁶ particles (each size in its own
   process, so each peak is its own), and peak RSS per particle at 10⁶ fluid particles;
-* parallel efficiency: the 20 000- and 80 000-particle cases on 1 and on N threads;
-* what moving tanks, probes and repulsive walls cost at equal particle count.
+* parallel efficiency: the 20 000- and 80 000-particle cases on 1 and on N threads
+  (alternately, twice; the faster of each);
+* what moving tanks, probes and repulsive walls cost at equal particle count, each run
+  through ``sloshsph run``'s time loop for 0.05 s (probes sampled, forces, checks).
 
 particle-steps/s = (fluid + wall particles) × steps / wall seconds, compile/load excluded
 (reported separately).
@@ -63,6 +68,11 @@ def measure(case: str, *, dx=None, steps=None, full=False, end=None, overrides=(
     return json.loads(out.strip().splitlines()[-1])
 
 
+def fastest(runs: list[dict]) -> dict:
+    """The measurement of the highest particle-steps/s among repeats of one measurement."""
+    return max(runs, key=lambda r: r["rate"])
+
+
 def row(label: str, r: dict, ratio: str = "") -> str:
     mem = r.get("peak_rss")
     mem_s = f"{mem / 2**20:8.0f} MiB {mem / r['particles']:6.0f} B/p" if mem else " " * 21
@@ -77,8 +87,13 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=numba.config.NUMBA_NUM_THREADS)
     parser.add_argument("--only", nargs="+", choices=PARTS, default=PARTS, metavar="PART",
                         help="run only these parts: " + ", ".join(PARTS))
+    parser.add_argument("--passes", type=int, default=2,
+                        help="measure the main run, each size and each variant this many times, in "
+                             "separate passes, and keep the fastest (default 2: a disturbance of the "
+                             "machine during one measurement would move it by up to 30 %%)")
     args = parser.parse_args()
     t = args.threads
+    passes = max(1, args.passes)
     parts = set(args.only)
     print(f"# sloshsph benchmark: {t} threads, {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} cores, Python {platform.python_version()}, numba {numba.__version__}, "
@@ -93,12 +108,14 @@ def main() -> None:
 
     # 1. the yardstick, run as `sloshsph run benchmark-dam-break` runs it
     if "main" in parts:
-        main_run = measure("benchmark-dam-break", full=True, threads=t)
+        main_runs = [measure("benchmark-dam-break", full=True, threads=t) for _ in range(passes)]
+        main_run = fastest(main_runs)
         show("benchmark-dam-break (0.2 s, as specified)", main_run,
              f"{main_run['rate'] / DUALSPHYSICS['rate']:.2f}× DualSPHysics")
         print(f"  steps to 0.2 s: {main_run['steps']} (DualSPHysics: {DUALSPHYSICS['steps']}, "
               f"{100 * (main_run['steps'] / DUALSPHYSICS['steps'] - 1):+.1f} %); compile/load "
-              f"{main_run['compile']:.2f} s", flush=True)
+              f"{main_run['compile']:.2f} s; wall s of the {passes} runs: "
+              + ", ".join(f"{r['wall']:.2f}" for r in main_runs), flush=True)
 
     # 2. PySPH side by side
     if "pysph" in parts and not (args.quick or args.no_pysph):
@@ -127,20 +144,26 @@ def main() -> None:
                  f"{same['rate'] / py['rate']:.2f}× PySPH; {py['wall'] / same['wall']:.2f}× less wall time")
 
     if "scaling" in parts:
-        scaling_part(t, args.quick, show)
+        scaling_part(t, args.quick, show, passes)
     if "parallel" in parts:
-        parallel_part(t, show)
+        parallel_part(t, show, passes)
     if "variants" in parts:
-        variants_part(t, show)
+        variants_part(t, show, passes)
 
 
-def scaling_part(t: int, quick: bool, show) -> None:
-    # 3. scaling with N (~2·10⁷ particle-steps per chunk, best of two chunks)
+def scaling_part(t: int, quick: bool, show, passes: int = 1) -> None:
+    # 3. scaling with N (~2·10⁷ particle-steps per chunk, best of two chunks; every size once
+    # per pass, the fastest pass kept)
     sizes = [0.014, 0.01, 0.005, 0.0025] + ([] if quick else [0.00125, 0.0007])
+    runs = {dx: [] for dx in sizes}
+    for _ in range(passes):
+        for dx in sizes:
+            n_est = 2.0 / dx ** 2 * 1.05
+            runs[dx].append(measure("benchmark-dam-break", dx=dx, steps=max(10, int(2e7 / n_est)), threads=t,
+                                    repeat=2))
     scaling = []
     for dx in sizes:
-        n_est = 2.0 / dx ** 2 * 1.05
-        r = measure("benchmark-dam-break", dx=dx, steps=max(10, int(2e7 / n_est)), threads=t, repeat=2)
+        r = fastest(runs[dx])
         scaling.append(r)
         show(f"scaling, dx = {dx * 1000:g} mm", r)
     cost = [1e9 / r["rate"] for r in scaling]
@@ -162,39 +185,54 @@ def scaling_part(t: int, quick: bool, show) -> None:
 
 
 
-def parallel_part(t: int, show) -> None:
+def parallel_part(t: int, show, passes: int = 2) -> None:
     # 4. parallel efficiency at 20 000 and 80 000 fluid particles
     if t > 1:
         for dx, steps, label in ((0.01, 300, "20 000"), (0.005, 80, "80 000")):
-            one = measure("benchmark-dam-break", dx=dx, steps=steps, threads=1, repeat=3)
-            many = measure("benchmark-dam-break", dx=dx, steps=steps, threads=t, repeat=3)
+            # 1 and T threads alternately, ``passes`` times (at least twice), the faster of each
+            # kept: a disturbance of the machine during one of them would move the ratio by ±10 %
+            runs = [measure("benchmark-dam-break", dx=dx, steps=steps, threads=n, repeat=3)
+                    for _ in range(max(passes, 2)) for n in (1, t)]
+            one = fastest(runs[0::2])
+            many = fastest(runs[1::2])
             show(f"{label} fluid particles, 1 thread", one)
             show(f"{label} fluid particles, {t} threads", many, f"{many['rate'] / one['rate']:.2f}× 1 thread")
 
 
+def variants_part(t: int, show, passes: int = 2) -> None:
+    # 5. what walls, probes and motion cost at equal particle count, in the time loop of
+    # `sloshsph run` (probes sampled at 1 kHz, forces, leak and blow-up checks), 0.05 s each
+    end = 0.05
+    no_probes = ["probe=[]"]
 
-def variants_part(t: int, show) -> None:
-    # 5. what walls, probes and motion cost at equal particle count
-    base = measure("benchmark-dam-break", steps=300, threads=t, overrides=["probe=[]"], repeat=3)
-    show("dam break, dynamic walls, no probes", base)
+    def loop(case, overrides, dx=None):
+        return measure(case, dx=dx, full=True, end=end, threads=t, overrides=overrides)
+
+    # every row once per pass, the fastest kept: one ~5 s measurement moves by ±5 % with the
+    # machine, as much as the costs measured here
     variants = {
-        "dam break, Coulomb walls + extrapolated p_w": ["probe=[]", "sph.boundary='coulomb'",
+        "dam break, Coulomb walls + extrapolated p_w": [*no_probes, "sph.boundary='coulomb'",
                                                         "particles.boundary_layers='auto'"],
-        "dam break, Lennard-Jones walls": ["probe=[]", "sph.boundary='lennard_jones'",
+        "dam break, Lennard-Jones walls": [*no_probes, "sph.boundary='lennard_jones'",
                                           "particles.boundary_layers='auto'"],
-        "dam break, dynamic walls + probes": [],
+        "dam break, dynamic walls + its 2 probes": [],
     }
-    for label, overrides in variants.items():
-        r = measure("benchmark-dam-break", steps=300, threads=t, overrides=overrides, repeat=3)
-        show(label, r, f"{100 * (base['rate'] / r['rate'] - 1):+.1f} % cost")
     # the same SPH settings as the dam break (h = sqrt(2)·dx, no laminar term), so that the
     # difference is the moving tank, its probes and forces and its Coulomb walls
     same_sph = ["sph.h_factor=1.4142135623730951", "sph.laminar_viscosity=false"]
-    kishev = measure("kishev-2006", dx=0.0019, steps=300, threads=t, repeat=3, overrides=same_sph)
-    show("kishev-2006 sway + probes + forces", kishev, f"{100 * (base['rate'] / kishev['rate'] - 1):+.1f} % cost")
-    kishev_defaults = measure("kishev-2006", dx=0.0019, steps=300, threads=t, repeat=3)
-    show("kishev-2006 with its defaults (h = 1.5·dx, ν)", kishev_defaults,
-         f"{100 * (base['rate'] / kishev_defaults['rate'] - 1):+.1f} % cost")
+    specs = {"dam break, dynamic walls, no probes": ("benchmark-dam-break", no_probes, None),
+             **{label: ("benchmark-dam-break", o, None) for label, o in variants.items()},
+             "kishev-2006 sway + 3 probes + forces": ("kishev-2006", same_sph, 0.0019),
+             "kishev-2006 with its defaults (h = 1.5·dx, ν)": ("kishev-2006", [], 0.0019)}
+    runs = {label: [] for label in specs}
+    for _ in range(passes):
+        for label, (case, overrides, dx) in specs.items():
+            runs[label].append(loop(case, overrides, dx))
+    rows = {label: fastest(r) for label, r in runs.items()}
+    base = rows.pop("dam break, dynamic walls, no probes")
+    show("dam break, dynamic walls, no probes", base, "baseline")
+    for label, r in rows.items():
+        show(label, r, f"{100 * (base['rate'] / r['rate'] - 1):+.1f} % cost")
 
 
 if __name__ == "__main__":
