@@ -42,6 +42,9 @@ def compare(folders: list[Path], probe: str, out_png: Path, window: tuple[float,
             raise CompareError(f"--probe: {folder} has no probe {probe!r} (has {', '.join(list(data)[1:])})")
         if names.count(name) > 1:  # runs of one case (other settings): told apart by folder
             name = f"{name} ({folder})"
+        taken = {n for n, _ in runs}
+        if name in taken:  # one folder given twice
+            name = next(f"{name} #{k}" for k in range(2, len(runs) + 2) if f"{name} #{k}" not in taken)
         runs.append((name, data))
     result = {}
     reference = None

@@ -143,6 +143,11 @@ def test_compare_writes_standard_json(folder, tmp_path):
     assert list(data["runs"]) == [f"kishev-2006-baffle-0.1 ({folder})", f"kishev-2006-baffle-0.1 ({copy})"]
     first, second = data["runs"].values()
     assert first["peak"] > 0.0 and second["peak"] == first["peak"] and second["reduction_percent"] == 0.0
+    # one folder given twice: still two entries
+    result = CliRunner().invoke(app, ["compare", str(folder), str(folder), "--probe", "left_20mm", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    twice = json.loads(out.with_suffix(".json").read_text(), parse_constant=refuse)
+    assert len(twice["runs"]) == 2 and twice["window"] is None
 
 
 def test_comparison_legend_signs():
