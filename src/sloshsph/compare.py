@@ -34,17 +34,16 @@ def compare(folders: list[Path], probe: str, out_png: Path, window: tuple[float,
     """
     from .plots import plot_comparison
 
-    runs = []
     loaded = [(Path(folder), *load_run(Path(folder))) for folder in folders]
-    names = [name for _, name, _ in loaded]
-    for folder, name, data in loaded:
+    cases = [name for _, name, _ in loaded]
+    runs = []
+    for k, (folder, name, data) in enumerate(loaded):
         if probe not in data:
             raise CompareError(f"--probe: {folder} has no probe {probe!r} (has {', '.join(list(data)[1:])})")
-        if names.count(name) > 1:  # runs of one case (other settings): told apart by folder
+        if cases.count(name) > 1:  # runs of one case (other settings): told apart by folder
             name = f"{name} ({folder})"
-        taken = {n for n, _ in runs}
-        if name in taken:  # one folder given twice
-            name = next(f"{name} #{k}" for k in range(2, len(runs) + 2) if f"{name} #{k}" not in taken)
+        if any(name == other for other, _ in runs):  # one folder given twice: by position
+            name = f"{name} #{k + 1}"
         runs.append((name, data))
     result = {}
     reference = None

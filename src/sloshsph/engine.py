@@ -314,8 +314,7 @@ class Engine:
             h = float(s.h[0])
             dt_f = math.sqrt(h / self._a_max) if self._a_max > 0.0 else math.inf
             dt_cv = h / self._cmu_max if self._cmu_max > 0.0 else math.inf
-            dt = self.case.time.cfl * min(dt_f, dt_cv)
-            return min(dt, 0.125 * h * h / self.nu) if self.nu > 0.0 else dt
+            return float(cfl_step(dt_f, dt_cv, h, self.case.time.cfl, self.nu))
         return adaptive_dt(self.acc, s.h, self.c, self.mu_max, s.kind, self.case.time.cfl, self.nu)
 
     def check_health(self) -> str | None:
@@ -378,6 +377,14 @@ def adaptive_dt(acc, h, c, mu_max, kind, cfl, nu):
             dt_f = min(dt_f, math.sqrt(h[i] / a))
         dt_cv = min(dt_cv, h[i] / (c[i] + mu_max[i]))
         h_min = min(h_min, h[i])
+    return cfl_step(dt_f, dt_cv, h_min, cfl, nu)
+
+
+@njit(cache=True, error_model="numpy")
+def cfl_step(dt_f, dt_cv, h_min, cfl, nu):
+    """Δt = CFL·min(Δt_f, Δt_cv) from the force limit sqrt(h/|a|) and the acoustic-viscous
+    limit h/(c + μ_max) (Monaghan 1992), capped with a laminar viscosity ν > 0 by the viscous
+    diffusion limit 0.125·h²/ν (Morris et al. 1997)."""
     dt = cfl * min(dt_f, dt_cv)
     if nu > 0.0:
         dt = min(dt, 0.125 * h_min * h_min / nu)

@@ -257,9 +257,9 @@ def solid_particles(polygon: np.ndarray, spacing: float) -> np.ndarray:
 
 
 def _nearest_inside(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    centre = polygon.mean(axis=0)
     from matplotlib.path import Path as MplPath
 
+    centre = polygon.mean(axis=0)
     out = points.copy()
     path = MplPath(polygon)
     for k in range(len(points)):
