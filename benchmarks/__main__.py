@@ -49,8 +49,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def measure(case: str, *, dx=None, steps=None, full=False, end=None, overrides=(), threads=None,
-            repeat=1) -> dict:
+            repeat=1, floor=False) -> dict:
     cmd = [sys.executable, "-m", "benchmarks.measure", case, "--repeat", str(repeat)]
+    if floor:
+        cmd += ["--floor"]
     if dx is not None:
         cmd += ["--dx", repr(dx)]
     if full:
@@ -182,7 +184,13 @@ def scaling_part(t: int, quick: bool, show, passes: int = 1) -> None:
         marginal = (bigger["peak_rss"] - big["peak_rss"]) / (bigger["particles"] - big["particles"])
         line += f"; marginal {marginal:.0f} B per particle from {big['particles']} to {bigger['particles']}"
     print(line, flush=True)
-
+    # what any Numba process holds before its first array: the part of the peak no layout of the
+    # particle arrays can take off
+    floor = measure("benchmark-dam-break", floor=True, threads=t)
+    print(f"  Numba's floor (NumPy and Numba imported, one cached kernel called, no particle): "
+          f"{floor['peak_rss'] / 2**20:.0f} MiB, {floor['peak_rss'] / n:.0f} B per particle at {n}; the "
+          f"particles and the case above it: {(million['peak_rss'] - floor['peak_rss']) / n:.0f} B per particle",
+          flush=True)
 
 
 def parallel_part(t: int, show, passes: int = 2) -> None:
