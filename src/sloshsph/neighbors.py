@@ -20,6 +20,9 @@ import numpy as np
 from numba import njit, prange
 
 
+INDEX_DTYPE = np.uint32  # particle and cell indices of the cell list: see CellGrid.order
+
+
 @dataclass
 class CellGrid:
     """A uniform grid of square cells.
@@ -37,10 +40,15 @@ class CellGrid:
         visits a 5 × 5 block of half-size cells, 30 % fewer candidates than 3 × 3).
     cell_start : (ncx·ncy + 1,) int32
         Start of each cell's slice of ``order``.
-    order : (N,) int32
-        Particle indices sorted by cell.
-    cell_of : (N,) int32
-        Cell index of each particle.
+    order : (N,) uint32
+        Particle indices sorted by cell.  Unsigned, so that the kernels' ``x[j]`` with
+        ``j = order[k]`` index without Numba's negative-index wraparound (a compare and a
+        select per access, which LLVM cannot remove for an index loaded from memory): the
+        pair loop runs 9–13 % faster than with int32 indices, with bitwise the same results
+        (benchmarks/RESULTS.md, change 16).
+    cell_of : (N,) uint32
+        Cell index of each particle (unsigned for the same reason: the binning's counting sort
+        indexes ``cell_start`` with it, 23 % faster).
     """
 
     x0: float
@@ -67,13 +75,13 @@ class CellGrid:
             ncx = max(1, int(np.ceil((float(upper[0]) - x0) / size)))
             ncy = max(1, int(np.ceil((float(upper[1]) - y0) / size)))
         return cls(x0, y0, float(size), ncx, ncy, reach, np.zeros(ncx * ncy + 1, np.int32),
-                   np.zeros(n, np.int32), np.zeros(n, np.int32))
+                   np.zeros(n, INDEX_DTYPE), np.zeros(n, INDEX_DTYPE))
 
     def build(self, x: np.ndarray) -> None:
         """Bin the positions ``x`` (N, 2) into the cells."""
         if self.order.size != x.shape[0]:
-            self.order = np.zeros(x.shape[0], np.int32)
-            self.cell_of = np.zeros(x.shape[0], np.int32)
+            self.order = np.zeros(x.shape[0], INDEX_DTYPE)
+            self.cell_of = np.zeros(x.shape[0], INDEX_DTYPE)
         bin_particles(x, self.x0, self.y0, 1.0 / self.size, self.ncx, self.ncy,
                       self.cell_of, self.cell_start, self.order)
 

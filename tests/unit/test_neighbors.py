@@ -55,3 +55,21 @@ def test_blocked_prefix_sum_equals_cumsum(count):
     last = a[count]
     _inclusive_scan(a, count)
     assert np.array_equal(a[:count], expected) and a[count] == last
+
+
+def test_binning_is_a_stable_counting_sort_with_unsigned_indices():
+    """``build`` equals NumPy's stable argsort of the cell numbers (exact: integers), and the
+    particle and cell indices are unsigned, which lets the kernels index without Numba's
+    negative-index wraparound (CellGrid.order; benchmarks/RESULTS.md, change 16)."""
+    rng = np.random.default_rng(7)
+    x = rng.uniform(-0.1, 1.1, size=(3000, 2))  # some outside the grid: clamped to its border
+    grid = CellGrid.covering((0.0, 0.0), (1.0, 0.8), 0.05, x.shape[0])
+    grid.build(x)
+    cx = np.clip(np.floor((x[:, 0] - grid.x0) / grid.size).astype(np.int64), 0, grid.ncx - 1)
+    cy = np.clip(np.floor((x[:, 1] - grid.y0) / grid.size).astype(np.int64), 0, grid.ncy - 1)
+    cell = cx * grid.ncy + cy  # numbered column by column
+    np.testing.assert_array_equal(grid.cell_of, cell)
+    np.testing.assert_array_equal(grid.order, np.argsort(cell, kind="stable"))
+    starts = np.searchsorted(cell[grid.order], np.arange(grid.ncx * grid.ncy + 1))
+    np.testing.assert_array_equal(grid.cell_start, starts)
+    assert grid.order.dtype.kind == grid.cell_of.dtype.kind == "u"
