@@ -44,7 +44,7 @@ class CellGrid:
         Particle indices sorted by cell.  Unsigned, so that the kernels' ``x[j]`` with
         ``j = order[k]`` index without Numba's negative-index wraparound (a compare and a
         select per access, which LLVM cannot remove for an index loaded from memory): the
-        pair loop runs 9–13 % faster than with int32 indices, with bitwise the same results
+        rate evaluation runs 7–13 % faster than with int32 indices, with bitwise the same results
         (benchmarks/RESULTS.md, change 16).
     cell_of : (N,) uint32
         Cell index of each particle (unsigned for the same reason: the binning's counting sort
