@@ -12,10 +12,10 @@ largest relative change of the rates that float32 causes.
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 
+from benchmarks.evaluate_times import best_time
 from sloshsph.config import resolve_case
 from sloshsph.engine import Engine
 from sloshsph.integrators import INTEGRATORS
@@ -24,11 +24,8 @@ from sloshsph.physics.rates import compute_rates, compute_rates_gather
 
 
 def timed(fn, repeat):
-    fn()
-    start = time.perf_counter()
-    for _ in range(repeat):
-        fn()
-    return (time.perf_counter() - start) / repeat * 1e3
+    """Mean time of ``repeat`` calls after one untimed call [ms]."""
+    return best_time(fn, repeat, 1) * 1e-3
 
 
 def main() -> None:

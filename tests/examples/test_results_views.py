@@ -4,7 +4,9 @@ written and decoded, the figures of ``sloshsph plot``, a self-contained report."
 from __future__ import annotations
 
 import base64
+import json
 import re
+import shutil
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -122,10 +124,6 @@ def test_compare_writes_standard_json(folder, tmp_path):
     """``sloshsph compare`` with an open window (``--from`` only): the JSON beside the figure
     is standard JSON (an open end is null, not Python's ``Infinity``, which strict readers
     refuse), and a run compared with itself has the same peak, reduction 0."""
-    import json
-
-    import shutil
-
     copy = tmp_path / "copy"
     shutil.copytree(folder, copy)
     out = tmp_path / "cmp.png"

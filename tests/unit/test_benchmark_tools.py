@@ -6,32 +6,20 @@ its rate is particles × steps / wall time, and that the floor process (one cach
 particle) holds less memory than a run with particles — the numbers RESULTS.md is built from.
 """
 
-import json
-import subprocess
-import sys
-from pathlib import Path
-
+from benchmarks.__main__ import measure
 from sloshsph.config import resolve_case
 from sloshsph.engine import Engine
-
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _measure(*args: str) -> dict:
-    out = subprocess.run([sys.executable, "-m", "benchmarks.measure", *args], cwd=ROOT, check=True,
-                         capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
 
 
 def test_measure_reports_the_run_it_made():
     dx = 0.05
-    row = _measure("benchmark-dam-break", "--dx", str(dx), "--steps", "4")
+    row = measure("benchmark-dam-break", dx=dx, steps=4)
     engine = Engine(resolve_case("benchmark-dam-break", dx=dx))
     assert row["particles"] == engine.state.n
     assert row["fluid"] == engine.state.n_fluid
     assert row["steps"] == 4
     assert abs(row["rate"] - row["particles"] * 4 / row["wall"]) <= 1e-9 * row["rate"]
-    floor = _measure("--floor")
+    floor = measure("benchmark-dam-break", floor=True)
     assert floor["particles"] == 0
     # the floor is a real process (interpreter, NumPy, Numba) and smaller than any run
     assert 20 * 2**20 < floor["peak_rss"] < row["peak_rss"]
