@@ -51,7 +51,8 @@ def main() -> None:
                           sph.artificial_viscosity.alpha, sph.artificial_viscosity.beta, e.nu,
                           sph.xsph, e.diffusion, e.delta, e.c0, e.rho0, e.b, e.gamma, e.gx, e.gy,
                           e.boundary.mode, e.wall_strength, e.wall_r0, e.lj_p1, e.lj_p2)
-    out = (e.acc, e.drho, e.dx_xsph, np.zeros(s.n))  # μ_max as the gather form and adaptive_dt use it
+    out = (e.acc, e.drho, e.dx_xsph, e.mu_max)  # as Engine.evaluate passes them
+    out_gather = (e.acc, e.drho, e.dx_xsph, np.zeros(s.n))  # the gather form always fills μ_max
     rows = {
         "whole step (leap-frog)": lambda: integrator.step(t),
         "cell binning": lambda: e.grid.build(s.x),
@@ -59,7 +60,7 @@ def main() -> None:
         "equation of state": lambda: update_pressure(s.rho, s.p, e.c, e.rho0, e.b, e.gamma, e.c0),
         "pair loop (each pair once)": lambda: compute_rates(*args_rates(), *out, work=e._pair_work,
                                                             uniform_h=e._uniform_h),
-        "pair loop, gather form (each pair twice)": lambda: compute_rates_gather(*args_rates(), *out),
+        "pair loop, gather form (each pair twice)": lambda: compute_rates_gather(*args_rates(), *out_gather),
         "adaptive time step": e.time_step,
     }
     print(f"# {args.case} at t = {t:.3f} s: {s.n} particles ({s.n_fluid} fluid), {args.repeat} calls each")
@@ -72,7 +73,8 @@ def main() -> None:
     for k in (1, 2, 3, 4, 5, 6, 7):  # v, v_visc, rho, p, c, m, h
         a[k] = a[k].astype(np.float32)
     out32 = [np.zeros_like(o, dtype=np.float32) for o in out]
-    ms = timed(lambda: compute_rates(*a, *out32, work=np.zeros((s.n, 2), np.float32)), args.repeat)
+    work32 = np.zeros((s.n, 2), np.float32)
+    ms = timed(lambda: compute_rates(*a, *out32, work=work32, uniform_h=e._uniform_h), args.repeat)
     err = [float(np.max(np.abs(o32 - r)) / max(np.max(np.abs(r)), 1e-30)) if r.size else 0.0
            for o32, r in zip(out32, ref)]
     print(f"{'pair loop, float32 (positions float64)':<46} {ms:8.3f} ms   largest relative change: "
