@@ -24,6 +24,20 @@ console = Console(stderr=True)
 out_console = Console()
 
 SET_HELP = "Override a case key, e.g. --set sph.boundary=lennard_jones (repeatable)."
+THREADS_HELP = "Numba threads for the time loop (default: all cores; results do not depend on it)"
+
+
+def _use_threads(threads: Optional[int]) -> None:
+    """Set Numba's thread count for this process; more than its pool holds is an input error."""
+    if threads is None:
+        return
+    import numba
+
+    most = numba.config.NUMBA_NUM_THREADS
+    if threads > most:
+        _fail(f"--threads: {threads} is more than the {most} this machine runs (Numba's thread pool; "
+              f"NUMBA_NUM_THREADS sets it)")
+    numba.set_num_threads(threads)
 
 
 def _fail(message: str, code: int = 2) -> None:
@@ -64,7 +78,8 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
                 end_time: Optional[float] = typer.Option(None, "--end-time", help="end time [s]"),
                 resume: Optional[Path] = typer.Option(None, "--resume", metavar="OUT",
                                                       help="continue the run in OUT from its newest checkpoint"),
-                quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar")) -> None:
+                quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
+                threads: Optional[int] = typer.Option(None, "--threads", min=1, help=THREADS_HELP)) -> None:
     """Run a case and write probes, snapshots, plots and a summary to the output folder."""
     from .checkpoint import CheckpointError
     from .simulation import RunFailed, run
@@ -81,6 +96,7 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
         _fail(str(err))
     if out.exists() and not out.is_dir():
         _fail(f"--output: {out} exists and is not a folder")
+    _use_threads(threads)
     verb = "resuming" if resume is not None else "running"
     console.print(f"[bold]{resolved.case.name}[/]: {escape(resolved.case.description)} ({verb})", highlight=False)
     try:
@@ -148,7 +164,8 @@ def validate_command(cases: Optional[List[str]] = typer.Argument(None, help="val
                      output: Path = typer.Option(Path("validation"), "-o", "--output",
                                                  help="folder for RESULTS.md, figures/ and results/"),
                      work: Path = typer.Option(Path("out/validation"), "--work", help="folder for the run outputs"),
-                     list_: bool = typer.Option(False, "--list", help="list the validation cases")) -> None:
+                     list_: bool = typer.Option(False, "--list", help="list the validation cases"),
+                     threads: Optional[int] = typer.Option(None, "--threads", min=1, help=THREADS_HELP)) -> None:
     """Run cases against published data; write RESULTS.md, one figure per case and the numbers."""
     from . import validation
 
@@ -160,6 +177,7 @@ def validate_command(cases: Optional[List[str]] = typer.Argument(None, help="val
     unknown = [c for c in chosen if c not in validation.names()]
     if unknown:
         _fail(f"validate: unknown case {unknown[0]!r} (known: {', '.join(validation.names())})")
+    _use_threads(threads)
     (output / "figures").mkdir(parents=True, exist_ok=True)
     failed = []
     for name in chosen:

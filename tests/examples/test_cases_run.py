@@ -1,7 +1,10 @@
 """Every built-in case runs a few steps with each registry entry, and writes its outputs."""
 
 import json
+import subprocess
+import sys
 
+import numba
 import numpy as np
 import pytest
 
@@ -55,3 +58,20 @@ def test_cell_list_and_all_pairs_give_the_same_run():
         runs.append(run(case, None, progress=False).engine.state)
     a, b = runs
     assert np.allclose(a.x, b.x, rtol=0, atol=1e-12) and np.allclose(a.rho, b.rho, rtol=1e-12)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two cores")
+def test_threads_option_sets_the_count_and_not_the_result(tmp_path):
+    # the pair loop's sums run in a fixed order whatever the thread count (README, "Parameter
+    # studies"), so one and two threads must give the same probes to the last digit
+    probes = []
+    for threads in (1, 2):
+        out = tmp_path / f"t{threads}"
+        result = subprocess.run([sys.executable, "-m", "sloshsph", "run", "hydrostatic", "--dx", "0.04",
+                                 "--end-time", "0.05", "--set", "output.snapshots=false",
+                                 "--threads", str(threads), "-q", "-o", str(out)],
+                                capture_output=True, text=True, timeout=300)
+        assert result.returncode == 0, result.stderr
+        assert json.loads((out / "summary.json").read_text())["threads"] == threads
+        probes.append((out / "probes.csv").read_text())
+    assert probes[0] == probes[1]

@@ -61,6 +61,7 @@ def test_bad_input_names_the_key(override, key):
     (["run", "hydrostatic", "--set", "sph.bogus=1"], "sph.bogus"),
     (["run", "hydrostatic", "--set", "time.dt=0.01"], "time.dt"),
     (["run", "no-such-case"], "case"),
+    (["run", "hydrostatic", "--threads", "100000"], "--threads"),
     (["show-config", "hydrostatic", "--set", "fill.0.depth=0.5"], "fill.0"),
 ])
 def test_cli_bad_input_exit_2_without_traceback(args, key, tmp_path):
