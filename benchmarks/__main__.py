@@ -153,7 +153,7 @@ def main() -> None:
         variants_part(t, show, passes)
 
 
-def scaling_part(t: int, quick: bool, show, passes: int = 1) -> None:
+def scaling_part(t: int, quick: bool, show, passes: int = 2) -> None:
     # 3. scaling with N (~2·10⁷ particle-steps per chunk, best of two chunks; every size once
     # per pass, the fastest pass kept)
     sizes = [0.014, 0.01, 0.005, 0.0025] + ([] if quick else [0.00125, 0.0007])

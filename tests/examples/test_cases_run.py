@@ -63,15 +63,19 @@ def test_cell_list_and_all_pairs_give_the_same_run():
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two cores")
 def test_threads_option_sets_the_count_and_not_the_result(tmp_path):
     # the pair loop's sums run in a fixed order whatever the thread count (README, "Parameter
-    # studies"), so one and two threads must give the same probes to the last digit
-    probes = []
+    # studies"), so one and two threads must give the same run to the last bit: summary.json
+    # holds doubles at full precision — the end time is the sum of ~300 steps, each from the
+    # pair loop's maxima, and the probe maxima — where a different summation order would show
+    timing = {"threads", "wall_seconds", "compile_seconds", "particle_steps_per_second"}
+    runs = []
     for threads in (1, 2):
         out = tmp_path / f"t{threads}"
-        result = subprocess.run([sys.executable, "-m", "sloshsph", "run", "hydrostatic", "--dx", "0.04",
+        result = subprocess.run([sys.executable, "-m", "sloshsph", "run", "benchmark-dam-break", "--dx", "0.05",
                                  "--end-time", "0.05", "--set", "output.snapshots=false",
                                  "--threads", str(threads), "-q", "-o", str(out)],
                                 capture_output=True, text=True, timeout=300)
         assert result.returncode == 0, result.stderr
-        assert json.loads((out / "summary.json").read_text())["threads"] == threads
-        probes.append((out / "probes.csv").read_text())
-    assert probes[0] == probes[1]
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["threads"] == threads and summary["steps"] > 100
+        runs.append(({k: v for k, v in summary.items() if k not in timing}, (out / "probes.csv").read_text()))
+    assert runs[0] == runs[1]
