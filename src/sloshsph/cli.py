@@ -16,7 +16,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from .config import CaseError, builtin_case_names, case_to_toml, load_case_dict, resolve_case
+from .config import PROBE_UNITS, CaseError, builtin_case_names, case_to_toml, load_case_dict, resolve_case
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="SPH simulation of liquid sloshing and dam breaks, with wall loads.")
@@ -111,7 +111,7 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
     except (CaseError, CheckpointError) as err:
         _fail(str(err))
     summary = result.summary
-    _print_summary(summary, out)
+    _print_summary(summary, out, {probe.name: PROBE_UNITS[probe.type] for probe in resolved.probe})
     if summary["status"] == "interrupted":
         console.print(f"[bold yellow]{escape(summary['error'])}[/]; checkpoint and outputs so far written. "
                       f"Continue with: sloshsph run --resume {out}", highlight=False, soft_wrap=True)
@@ -362,7 +362,8 @@ def vtk_command(folder: Path = typer.Argument(..., help="a run's output folder")
     out_console.print(f"{path}  {folder / 'outline.pvd'}")
 
 
-def _print_summary(summary: dict, out: Path) -> None:
+def _print_summary(summary: dict, out: Path, units: dict[str, str]) -> None:
+    """The run's summary as a two-column table; ``units``: each probe's unit."""
     table = Table(show_header=False, box=None, pad_edge=False)
     table.add_column(style="bold")
     table.add_column()
@@ -377,7 +378,8 @@ def _print_summary(summary: dict, out: Path) -> None:
         table.add_row("spilled over the rim", str(summary["spilled_particles"]))
     for name, value in summary["probe_max"].items():
         if value is not None:
-            table.add_row(f"max {name}", f"{value:.5g} at t = {summary['probe_max_time'][name]:.4g} s")
+            unit = f" {units[name]}" if name in units else ""
+            table.add_row(f"max {name}", f"{value:.5g}{unit} at t = {summary['probe_max_time'][name]:.4g} s")
     table.add_row("results", f"{out}/")
     console.print(table)
 

@@ -266,6 +266,9 @@ class OutputSection(_Section):
     checkpoint_keep: int = Field(2, ge=1, description="checkpoints kept, the newest [-]")
 
 
+PROBE_UNITS = {"pressure": "Pa", "front": "m", "elevation": "m"}  # each probe type's reading
+
+
 class Probe(_Section):
     name: str = Field(..., description="column name in probes.csv")
     type: Literal["pressure", "front", "elevation"] = Field(..., description="probe kind")

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-UNITS = {"pressure": "Pa", "front": "m", "elevation": "m"}
+from .config import PROBE_UNITS as UNITS  # noqa: E402
 
 
 def pressure_scale(case) -> tuple[float, float]:

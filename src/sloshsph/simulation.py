@@ -578,12 +578,17 @@ class _Progress:
 
         self.n = n
         self.start = time.perf_counter()
-        self.progress = Progress(TextColumn("[bold]t = {task.fields[t]:.4f} s"), BarColumn(),
-                                 TextColumn("{task.percentage:>5.1f} %"),
-                                 TextColumn("{task.fields[steps]} steps"),
-                                 TextColumn("{task.fields[rate]} particle-steps/s"),
-                                 TimeElapsedColumn(), TimeRemainingColumn(), console=console,
-                                 transient=False)
+        from rich.console import Console
+
+        # the whole line is ~115 columns with a 40-column bar; in a narrower terminal (80
+        # columns) the bar shrinks and the step count goes, so that the times stay readable
+        wide = (console or Console()).width >= 110
+        columns = [TextColumn("[bold]t = {task.fields[t]:.4f} s"), BarColumn(bar_width=40 if wide else 10),
+                   TextColumn("{task.percentage:>5.1f} %")]
+        if wide:
+            columns.append(TextColumn("{task.fields[steps]} steps"))
+        columns += [TextColumn("{task.fields[rate]} particle-steps/s"), TimeElapsedColumn(), TimeRemainingColumn()]
+        self.progress = Progress(*columns, console=console, transient=False)
         self.progress.start()
         self.task = self.progress.add_task("run", total=end, completed=start, t=start, steps=steps, rate="-")
         self.steps0 = steps  # a resumed run's rate counts its own steps
