@@ -1,6 +1,7 @@
 """Every built-in case runs a few steps with each registry entry, and writes its outputs."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -68,13 +69,23 @@ def test_threads_option_sets_the_count_and_not_the_result(tmp_path):
     # pair loop's maxima, and the probe maxima — where a different summation order would show
     timing = {"threads", "wall_seconds", "compile_seconds", "particle_steps_per_second"}
     runs = []
-    for threads in (1, 2):
-        out = tmp_path / f"t{threads}"
+    # runs are bitwise repeatable when both load the kernels from Numba's cache; one that
+    # compiles them may differ in the last bits (README, "Long runs"), so a first, short run
+    # fills the cache (after a source edit the cached kernels are stale)
+    for threads, end in ((2, "0.002"), (1, "0.05"), (2, "0.05")):
+        out = tmp_path / f"t{threads}-{end}"
         result = subprocess.run([sys.executable, "-m", "sloshsph", "run", "benchmark-dam-break", "--dx", "0.05",
-                                 "--end-time", "0.05", "--set", "output.snapshots=false",
+                                 "--end-time", end, "--set", "output.snapshots=false",
                                  "--threads", str(threads), "-q", "-o", str(out)],
                                 capture_output=True, text=True, timeout=300)
+        if end != "0.05":
+            assert result.returncode == 0, result.stderr
+            continue
         assert result.returncode == 0, result.stderr
+        # the printed summary gives the probe maxima with their units (the case has a
+        # pressure transducer [Pa] and a surge-front probe [m])
+        assert re.search(r"max \S+\s+[-\d.e+]+ Pa at t = ", result.stderr), result.stderr
+        assert re.search(r"max \S+\s+[-\d.e+]+ m at t = ", result.stderr), result.stderr
         summary = json.loads((out / "summary.json").read_text())
         assert summary["threads"] == threads and summary["steps"] > 100
         runs.append(({k: v for k, v in summary.items() if k not in timing}, (out / "probes.csv").read_text()))
