@@ -4,9 +4,11 @@
     (also: make bench)
 
 ``--only`` runs some parts of the table: ``main``, ``pysph``, ``scaling``, ``parallel``,
-``variants`` (default: all).  ``--passes K`` (default 2) measures the main run, every size and
-every variant K times, in separate passes over the list, and keeps the fastest of each: the
-machine is shared, and a disturbance during one measurement slows it by up to 30 %.
+``variants`` (default: all).  ``--passes K`` (default 3) measures the main run, every size and
+every variant K times, in separate passes over the list (every other pass in reverse order, so
+that a slow drift of the machine's speed does not favour the rows measured first), and keeps the
+fastest of each: the machine is shared, and a disturbance during one measurement slows it by up
+to 30 %.
 
 Prints one table — case, particles, steps, wall seconds, particle-steps/s, peak memory,
 ratio — and the derived figures:
@@ -89,9 +91,9 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=numba.config.NUMBA_NUM_THREADS)
     parser.add_argument("--only", nargs="+", choices=PARTS, default=PARTS, metavar="PART",
                         help="run only these parts: " + ", ".join(PARTS))
-    parser.add_argument("--passes", type=int, default=2,
+    parser.add_argument("--passes", type=int, default=3,
                         help="measure the main run, each size and each variant this many times, in "
-                             "separate passes, and keep the fastest (default 2: a disturbance of the "
+                             "separate passes, and keep the fastest (default 3: a disturbance of the "
                              "machine during one measurement would move it by up to 30 %%)")
     args = parser.parse_args()
     t = args.threads
@@ -153,13 +155,19 @@ def main() -> None:
         variants_part(t, show, passes)
 
 
-def scaling_part(t: int, quick: bool, show, passes: int = 2) -> None:
+def _pass_order(items: list, k: int) -> list:
+    """Pass k's order of the rows: every other pass reversed, so that a drift of the machine's
+    speed over a pass does not always fall on the same rows."""
+    return list(items) if k % 2 == 0 else list(items)[::-1]
+
+
+def scaling_part(t: int, quick: bool, show, passes: int = 3) -> None:
     # 3. scaling with N (~2·10⁷ particle-steps per chunk, best of two chunks; every size once
     # per pass, the fastest pass kept)
     sizes = [0.014, 0.01, 0.005, 0.0025] + ([] if quick else [0.00125, 0.0007])
     runs = {dx: [] for dx in sizes}
-    for _ in range(passes):
-        for dx in sizes:
+    for k in range(passes):
+        for dx in _pass_order(sizes, k):
             n_est = 2.0 / dx ** 2 * 1.05
             runs[dx].append(measure("benchmark-dam-break", dx=dx, steps=max(10, int(2e7 / n_est)), threads=t,
                                     repeat=2))
@@ -193,7 +201,7 @@ def scaling_part(t: int, quick: bool, show, passes: int = 2) -> None:
           flush=True)
 
 
-def parallel_part(t: int, show, passes: int = 2) -> None:
+def parallel_part(t: int, show, passes: int = 3) -> None:
     # 4. parallel efficiency at 20 000 and 80 000 fluid particles
     if t > 1:
         for dx, steps, label in ((0.01, 300, "20 000"), (0.005, 80, "80 000")):
@@ -207,7 +215,7 @@ def parallel_part(t: int, show, passes: int = 2) -> None:
             show(f"{label} fluid particles, {t} threads", many, f"{many['rate'] / one['rate']:.2f}× 1 thread")
 
 
-def variants_part(t: int, show, passes: int = 2) -> None:
+def variants_part(t: int, show, passes: int = 3) -> None:
     # 5. what walls, probes and motion cost at equal particle count, in the time loop of
     # `sloshsph run` (probes sampled at 1 kHz, forces, leak and blow-up checks), 0.05 s each
     end = 0.05
@@ -216,8 +224,10 @@ def variants_part(t: int, show, passes: int = 2) -> None:
     def loop(case, overrides, dx=None):
         return measure(case, dx=dx, full=True, end=end, threads=t, overrides=overrides)
 
-    # every row once per pass, the fastest kept: one ~5 s measurement moves by ±5 % with the
-    # machine, as much as the costs measured here
+    # every row once per pass, the fastest kept: one ~4 s measurement moves by up to 15 % with
+    # the machine, as much as the costs measured here (with two passes, the row with the two
+    # probes read −5.6 % cost in one run and +14.7 % in another; alone, alternated with the
+    # bare dam break four times, it took 0.97–1.00× its time)
     variants = {
         "dam break, Coulomb walls + extrapolated p_w": [*no_probes, "sph.boundary='coulomb'",
                                                         "particles.boundary_layers='auto'"],
@@ -233,8 +243,9 @@ def variants_part(t: int, show, passes: int = 2) -> None:
              "kishev-2006 sway + 3 probes + forces": ("kishev-2006", same_sph, 0.0019),
              "kishev-2006 with its defaults (h = 1.5·dx, ν)": ("kishev-2006", [], 0.0019)}
     runs = {label: [] for label in specs}
-    for _ in range(passes):
-        for label, (case, overrides, dx) in specs.items():
+    for k in range(passes):
+        for label in _pass_order(list(specs), k):
+            case, overrides, dx = specs[label]
             runs[label].append(loop(case, overrides, dx))
     rows = {label: fastest(r) for label, r in runs.items()}
     base = rows.pop("dam break, dynamic walls, no probes")
