@@ -17,6 +17,7 @@ Output folder of a run::
 
 from __future__ import annotations
 
+import gc
 import math
 import platform
 import signal
@@ -27,6 +28,7 @@ from pathlib import Path
 import numba
 import numpy as np
 from numba import njit, prange
+from numba.core import event as numba_event
 
 from . import __version__
 from .checkpoint import CheckpointError, config_digest, latest_checkpoint, write_checkpoint
@@ -157,6 +159,105 @@ def _warm_up(engine: Engine, probes: ProbeSet, leaks: LeakCounter | None = None)
         if np.isfinite(leaks.rim):
             leaks.update()  # the fluid starts inside the tank: marks nothing
     return time.perf_counter() - start
+
+
+class _WouldCompile(Exception):
+    """Raised by :func:`_refuse_compiling` where Numba was about to compile a kernel."""
+
+
+class _CompileRefusal(numba_event.Listener):
+    def on_start(self, event):
+        raise _WouldCompile(getattr(getattr(event.data.get("dispatcher"), "py_func", None), "__qualname__", "?"))
+
+    def on_end(self, event):
+        pass
+
+
+def _refuse_compiling():
+    """Context in which a kernel that Numba would compile (not found in memory or in its cache)
+    raises :class:`_WouldCompile` instead (Numba's event API, ``numba:compile``)."""
+    return numba_event.install_listener("numba:compile", _CompileRefusal())
+
+
+def _parts(case: Case):
+    """The engine and what the time loop samples, built from the case (the initial state)."""
+    engine = Engine(case)
+    integrator = INTEGRATORS[case.time.integrator](engine)
+    probes = ProbeSet(engine)
+    forces = ForceSet(engine) if case.output.forces else None
+    return engine, integrator, probes, forces, LeakCounter(engine)
+
+
+def _warm_up_all(parts) -> None:
+    engine, _, probes, forces, leaks = parts
+    _warm_up(engine, probes, leaks)
+    if forces is not None:
+        forces.sample()
+
+
+def _ready(case: Case, console=None):
+    """:func:`_parts` with every kernel of the time loop compiled or loaded, and the seconds
+    that took.
+
+    The time loop runs kernels loaded from Numba's cache, also on the first run: a process that
+    has just compiled the parallel kernels computes differently in the last bits from one that
+    loads them (same state, README "Long runs"), and a sloshing flow amplifies that (Kishev's
+    tank with a baffle, 4 s: left-wall peak 1 450 against 1 492 Pa).  So where a kernel is not
+    in the cache, a child process (``python -m sloshsph.warm``) builds the same case and
+    compiles them into the cache, and this process builds its state anew (the aborted warm-up
+    may have re-sorted it) and loads them.  Where the child fails, or the cache does not keep
+    them, they are compiled here, as before."""
+    start = time.perf_counter()
+    parts = _parts(case)
+    try:
+        with _refuse_compiling():
+            _warm_up_all(parts)
+        return parts, time.perf_counter() - start
+    except _WouldCompile:
+        pass
+    if console is not None:
+        console.print("compiling the kernels this case needs (not in the cache yet; later runs load them) …",
+                      highlight=False)
+    failure = _compile_in_child(case)
+    del parts
+    gc.collect()  # the engine and its integrator refer to each other: free the first state now
+    parts = _parts(case)
+    try:
+        with _refuse_compiling():
+            _warm_up_all(parts)
+    except _WouldCompile:
+        if console is not None:
+            from rich.markup import escape
+
+            why = failure or f"Numba's cache ({numba.config.CACHE_DIR or 'next to the sources'}) did not keep them"
+            console.print(f"[yellow]this run compiles the kernels itself ({escape(why)}); its last bits may "
+                          "differ from a run that loads them[/]", highlight=False)
+        del parts
+        gc.collect()
+        parts = _parts(case)
+        _warm_up_all(parts)
+    return parts, time.perf_counter() - start
+
+
+def _compile_in_child(case: Case) -> str | None:
+    """Compile the time loop's kernels for ``case`` into Numba's cache in a child process;
+    None when done, else why not (one line)."""
+    import subprocess
+    import sys
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "case.toml"
+        path.write_text(case_to_toml(case))
+        try:
+            done = subprocess.run([sys.executable, "-m", "sloshsph.warm", str(path)],
+                                  capture_output=True, text=True)
+        except OSError as err:
+            return f"no child process: {err}"
+    if done.returncode == 0:
+        return None
+    lines = done.stderr.strip().splitlines()
+    return "the compiling process failed" + (f": {lines[-1]}" if lines else f" (exit {done.returncode})")
 
 
 @dataclass
@@ -305,15 +406,8 @@ def run(case: Case, out_dir: str | Path | None = None, progress: bool | None = N
     show = case.output.progress if progress is None else progress
     output = case.output
 
-    engine = Engine(case)
-    integrator = INTEGRATORS[case.time.integrator](engine)
-    probes = ProbeSet(engine)
-    forces = ForceSet(engine) if output.forces else None
     loop = _Loop()
-    leaks = LeakCounter(engine)
-    loop.compile_seconds = _warm_up(engine, probes, leaks)
-    if forces is not None:
-        forces.sample()
+    (engine, integrator, probes, forces, leaks), loop.compile_seconds = _ready(case, console)
     if checkpoint is not None:
         _restore(engine, integrator, leaks, loop, *checkpoint, probes, forces)
     elif output.checkpoint_interval > 0:

@@ -42,10 +42,9 @@ column name picks one):
   (``tank``, ``baffle0`` …) [N/m];
 * ``leaked_particles``, ``spilled_particles``, ``wall_seconds``, ``steps``, ``particles``.
 
-A run's result does not depend on its Numba thread count, so a study gives what the same
-runs one by one give; a process that compiled the kernels and one that loaded them from the
-cache can differ in the last bits, which a sloshing flow amplifies over seconds (Kishev's tank
-with a 0.1 m baffle, 4 s: left-wall peak 1 450 vs 1 492 Pa).
+A run's result does not depend on its Numba thread count, and its time loop always runs
+kernels loaded from Numba's cache (see :func:`sloshsph.simulation._ready`), so a study gives
+what the same runs one by one give, to the last bit.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """Every built-in case runs a few steps with each registry entry, and writes its outputs."""
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -15,6 +16,8 @@ from sloshsph.integrators import INTEGRATORS
 from sloshsph.io import read_probes_csv, read_snapshots
 from sloshsph.kernels import KERNELS
 from sloshsph.simulation import run
+
+TIMING = {"threads", "wall_seconds", "compile_seconds", "particle_steps_per_second"}  # summary keys that vary
 
 
 @pytest.mark.parametrize("name", builtin_case_names())
@@ -67,20 +70,13 @@ def test_threads_option_sets_the_count_and_not_the_result(tmp_path):
     # studies"), so one and two threads must give the same run to the last bit: summary.json
     # holds doubles at full precision — the end time is the sum of ~300 steps, each from the
     # pair loop's maxima, and the probe maxima — where a different summation order would show
-    timing = {"threads", "wall_seconds", "compile_seconds", "particle_steps_per_second"}
     runs = []
-    # runs are bitwise repeatable when both load the kernels from Numba's cache; one that
-    # compiles them may differ in the last bits (README, "Long runs"), so a first, short run
-    # fills the cache (after a source edit the cached kernels are stale)
-    for threads, end in ((2, "0.002"), (1, "0.05"), (2, "0.05")):
-        out = tmp_path / f"t{threads}-{end}"
+    for threads in (1, 2):
+        out = tmp_path / f"t{threads}"
         result = subprocess.run([sys.executable, "-m", "sloshsph", "run", "benchmark-dam-break", "--dx", "0.05",
-                                 "--end-time", end, "--set", "output.snapshots=false",
+                                 "--end-time", "0.05", "--set", "output.snapshots=false",
                                  "--threads", str(threads), "-q", "-o", str(out)],
                                 capture_output=True, text=True, timeout=300)
-        if end != "0.05":
-            assert result.returncode == 0, result.stderr
-            continue
         assert result.returncode == 0, result.stderr
         # the printed summary gives the probe maxima with their units (the case has a
         # pressure transducer [Pa] and a surge-front probe [m])
@@ -88,5 +84,26 @@ def test_threads_option_sets_the_count_and_not_the_result(tmp_path):
         assert re.search(r"max \S+\s+[-\d.e+]+ m at t = ", result.stderr), result.stderr
         summary = json.loads((out / "summary.json").read_text())
         assert summary["threads"] == threads and summary["steps"] > 100
-        runs.append(({k: v for k, v in summary.items() if k not in timing}, (out / "probes.csv").read_text()))
+        runs.append(({k: v for k, v in summary.items() if k not in TIMING}, (out / "probes.csv").read_text()))
+    assert runs[0] == runs[1]
+
+
+def test_first_run_into_an_empty_cache_equals_its_rerun(tmp_path):
+    # a process that has just compiled the parallel kernels computes differently in the last
+    # bits from one that loads them from the cache (before the fix this pair of runs ended with
+    # dt_max and the tank's force maxima apart in the 15th-16th digit), so the first run
+    # compiles them in a child process and loads them like every later run
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    runs = []
+    for k in range(2):
+        out = tmp_path / f"run{k}"
+        result = subprocess.run([sys.executable, "-m", "sloshsph", "run", "benchmark-dam-break", "--dx", "0.05",
+                                 "--end-time", "0.05", "--set", "output.snapshots=false", "--set", "output.plots=false",
+                                 "-q", "-o", str(out)], capture_output=True, text=True, timeout=600, env=env)
+        assert result.returncode == 0, result.stderr
+        assert ("compiling the kernels" in result.stderr) == (k == 0), result.stderr
+        assert "compiles the kernels itself" not in result.stderr, result.stderr
+        summary = json.loads((out / "summary.json").read_text())
+        runs.append(({k: v for k, v in summary.items() if k not in TIMING}, (out / "probes.csv").read_text(),
+                     (out / "forces.csv").read_text()))
     assert runs[0] == runs[1]

@@ -23,3 +23,71 @@ def test_cache_folder_is_named_by_the_source_hash(tmp_path):
 
 def test_user_numba_cache_dir_wins(tmp_path):
     assert _cache_dir({"NUMBA_CACHE_DIR": str(tmp_path / "mine")}) == str(tmp_path / "mine")
+
+
+def test_refuse_compiling_stops_a_compile_and_lets_loaded_kernels_run():
+    # the guard run() uses to find kernels missing from the cache before its time loop
+    import pytest
+    from numba import njit
+
+    from sloshsph.simulation import _refuse_compiling, _WouldCompile
+
+    @njit
+    def twice(x):
+        return 2.0 * x
+
+    with pytest.raises(_WouldCompile, match="twice"):
+        with _refuse_compiling():
+            twice(1.5)
+    assert twice(1.5) == 3.0  # outside the guard it compiles
+    with _refuse_compiling():
+        assert twice(2.5) == 5.0  # compiled for float64: runs inside the guard
+        with pytest.raises(_WouldCompile):
+            twice(3)  # a new signature (int64) would compile
+
+
+def _fake_parts_run(monkeypatch, child):
+    """``simulation._ready`` on a small case whose only 'kernel' is a fresh, uncached njit
+    function, with ``child`` standing in for the compiling child process."""
+    import io
+
+    from numba import njit
+    from rich.console import Console
+
+    from sloshsph import simulation
+    from sloshsph.config import resolve_case
+
+    @njit
+    def kernel(x):
+        return x + 1.0
+
+    built = []
+    real_parts = simulation._parts
+
+    def parts(case):
+        built.append(real_parts(case))
+        return built[-1]
+
+    monkeypatch.setattr(simulation, "_parts", parts)
+    monkeypatch.setattr(simulation, "_warm_up_all", lambda parts: kernel(1.0))
+    monkeypatch.setattr(simulation, "_compile_in_child", lambda case: child(kernel))
+    buffer = io.StringIO()
+    case = resolve_case("hydrostatic", [], dx=0.05)
+    ready, seconds = simulation._ready(case, Console(file=buffer, width=200))
+    return ready, built, buffer.getvalue(), seconds
+
+
+def test_ready_compiles_missing_kernels_elsewhere_then_loads_them(monkeypatch):
+    def child(kernel):  # the child fills the cache: here, the function's compiled overload
+        kernel(0.0)
+
+    ready, built, text, seconds = _fake_parts_run(monkeypatch, child)
+    assert "compiling the kernels this case needs" in text and "itself" not in text, text
+    assert len(built) == 2 and ready is built[1]  # a fresh state after the aborted warm-up
+    assert seconds >= 0.0
+
+
+def test_ready_compiles_here_and_says_so_when_the_child_fails(monkeypatch):
+    ready, built, text, _ = _fake_parts_run(monkeypatch, lambda kernel: "the compiling process failed: boom")
+    assert "this run compiles the kernels itself (the compiling process failed: boom)" in text, text
+    assert len(built) == 3 and ready is built[2]
