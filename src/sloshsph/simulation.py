@@ -216,7 +216,7 @@ def _ready(case: Case, console=None):
     except _WouldCompile:
         pass
     if console is not None:
-        console.print("compiling the kernels this case needs (not in the cache yet; later runs load them) …",
+        console.print("compiling the kernels (not in the cache yet; later runs load them) …",
                       highlight=False)
     failure = _compile_in_child(case)
     del parts

@@ -82,7 +82,7 @@ def test_ready_compiles_missing_kernels_elsewhere_then_loads_them(monkeypatch):
         kernel(0.0)
 
     ready, built, text, seconds = _fake_parts_run(monkeypatch, child)
-    assert "compiling the kernels this case needs" in text and "itself" not in text, text
+    assert "compiling the kernels (not in the cache yet" in text and "itself" not in text, text
     assert len(built) == 2 and ready is built[1]  # a fresh state after the aborted warm-up
     assert seconds >= 0.0
 
