@@ -206,26 +206,29 @@ def _ready(case: Case, console=None):
     in the cache, a child process (``python -m sloshsph.warm``) builds the same case and
     compiles them into the cache, and this process builds its state anew (the aborted warm-up
     may have re-sorted it) and loads them.  Where the child fails, or the cache does not keep
-    them, they are compiled here, as before."""
+    them, they are compiled here, as before.  (The set-up's kernels give the same initial state
+    either way — positions, density, pressure and sound speed of ``benchmark-dam-break``
+    compared bitwise — but are held to the same rule.)"""
     start = time.perf_counter()
-    parts = _parts(case)
     try:
-        with _refuse_compiling():
+        with _refuse_compiling():  # the set-up's kernels too: this process compiles none
+            parts = _parts(case)
             _warm_up_all(parts)
         return parts, time.perf_counter() - start
     except _WouldCompile:
-        pass
+        parts = None
     if console is not None:
         console.print("compiling the kernels (not in the cache yet; later runs load them) …",
                       highlight=False)
     failure = _compile_in_child(case)
     del parts
     gc.collect()  # the engine and its integrator refer to each other: free the first state now
-    parts = _parts(case)
     try:
         with _refuse_compiling():
+            parts = _parts(case)
             _warm_up_all(parts)
     except _WouldCompile:
+        parts = None
         if console is not None:
             from rich.markup import escape
 

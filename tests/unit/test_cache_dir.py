@@ -63,6 +63,8 @@ def _fake_parts_run(monkeypatch, child):
 
     built = []
     real_parts = simulation._parts
+    case = resolve_case("hydrostatic", [], dx=0.05)
+    real_parts(case)  # the set-up's kernels compiled or loaded here, so that only `kernel` is missing
 
     def parts(case):
         built.append(real_parts(case))
@@ -72,7 +74,6 @@ def _fake_parts_run(monkeypatch, child):
     monkeypatch.setattr(simulation, "_warm_up_all", lambda parts: kernel(1.0))
     monkeypatch.setattr(simulation, "_compile_in_child", lambda case: child(kernel))
     buffer = io.StringIO()
-    case = resolve_case("hydrostatic", [], dx=0.05)
     ready, seconds = simulation._ready(case, Console(file=buffer, width=200))
     return ready, built, buffer.getvalue(), seconds
 
