@@ -44,7 +44,9 @@ column name picks one):
 
 A run's result does not depend on its Numba thread count, and its time loop always runs
 kernels loaded from Numba's cache (see :func:`sloshsph.simulation._ready`), so a study gives
-what the same runs one by one give, to the last bit.
+what ``sloshsph run`` gives for each of its runs, to the last bit (a two-run study of Kishev's
+tank into an empty cache: probes.csv, forces.csv and summary.json of a run and of its
+``sloshsph run OUT/config.toml`` identical).
 """
 
 from __future__ import annotations
