@@ -24,6 +24,7 @@ import signal
 import time
 from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -130,9 +131,11 @@ def mark_above(x, kind, pid, rim, moves, px, py, dx, dy, theta, spilled):
             spilled[pid[i]] = True
 
 
-def _warm_up(engine: Engine, probes: ProbeSet, leaks: LeakCounter | None = None) -> float:
+def _warm_up(engine: Engine, probes: ProbeSet, leaks: LeakCounter | None = None,
+             forces: ForceSet | None = None) -> float:
     """Compile (or load from cache) every Numba kernel of the time loop without changing the
-    state [s]; with ``leaks``, those of the blow-up and leak checks too."""
+    state [s]; with ``leaks``, those of the blow-up and leak checks too; with ``forces``, the
+    wall forces'."""
     start = time.perf_counter()
     s = engine.state
     engine.evaluate()
@@ -158,6 +161,8 @@ def _warm_up(engine: Engine, probes: ProbeSet, leaks: LeakCounter | None = None)
         leaks.counts()
         if np.isfinite(leaks.rim):
             leaks.update()  # the fluid starts inside the tank: marks nothing
+    if forces is not None:
+        forces.sample()
     return time.perf_counter() - start
 
 
@@ -179,25 +184,41 @@ def _refuse_compiling():
     return numba_event.install_listener("numba:compile", _CompileRefusal())
 
 
-def _parts(case: Case):
-    """The engine and what the time loop samples, built from the case (the initial state)."""
+class _Parts(NamedTuple):
+    """The engine and what the time loop samples."""
+
+    engine: Engine
+    integrator: object
+    probes: ProbeSet
+    forces: ForceSet | None
+    leaks: LeakCounter
+
+
+def _parts(case: Case, warm: bool = True) -> _Parts:
+    """The parts built from the case (the initial state), their kernels compiled or loaded
+    (:func:`_warm_up`) when ``warm``."""
     engine = Engine(case)
-    integrator = INTEGRATORS[case.time.integrator](engine)
-    probes = ProbeSet(engine)
-    forces = ForceSet(engine) if case.output.forces else None
-    return engine, integrator, probes, forces, LeakCounter(engine)
+    parts = _Parts(engine, INTEGRATORS[case.time.integrator](engine), ProbeSet(engine),
+                   ForceSet(engine) if case.output.forces else None, LeakCounter(engine))
+    if warm:
+        _warm_up(parts.engine, parts.probes, parts.leaks, parts.forces)
+    return parts
 
 
-def _warm_up_all(parts) -> None:
-    engine, _, probes, forces, leaks = parts
-    _warm_up(engine, probes, leaks)
-    if forces is not None:
-        forces.sample()
+def _loaded_parts(case: Case) -> _Parts | None:
+    """:func:`_parts` with every kernel found in memory or in Numba's cache; None (the state
+    freed) where one would have to be compiled."""
+    try:
+        with _refuse_compiling():  # the set-up's kernels too: this process compiles none
+            return _parts(case)
+    except _WouldCompile:
+        pass
+    gc.collect()  # once the traceback is gone: the engine and its integrator refer to each other
+    return None
 
 
-def _ready(case: Case, console=None):
-    """:func:`_parts` with every kernel of the time loop compiled or loaded, and the seconds
-    that took.
+def _ready(case: Case, console=None) -> tuple[_Parts, float]:
+    """:func:`_parts` with every kernel of the time loop loaded, and the seconds that took.
 
     The time loop runs kernels loaded from Numba's cache, also on the first run: a process that
     has just compiled the parallel kernels computes differently in the last bits from one that
@@ -210,35 +231,21 @@ def _ready(case: Case, console=None):
     either way — positions, density, pressure and sound speed of ``benchmark-dam-break``
     compared bitwise — but are held to the same rule.)"""
     start = time.perf_counter()
-    try:
-        with _refuse_compiling():  # the set-up's kernels too: this process compiles none
-            parts = _parts(case)
-            _warm_up_all(parts)
-        return parts, time.perf_counter() - start
-    except _WouldCompile:
-        parts = None
-    if console is not None:
-        console.print("compiling the kernels (not in the cache yet; later runs load them) …",
-                      highlight=False)
-    failure = _compile_in_child(case)
-    del parts
-    gc.collect()  # the engine and its integrator refer to each other: free the first state now
-    try:
-        with _refuse_compiling():
-            parts = _parts(case)
-            _warm_up_all(parts)
-    except _WouldCompile:
-        parts = None
+    parts = _loaded_parts(case)
+    if parts is None:
         if console is not None:
-            from rich.markup import escape
+            console.print("compiling the kernels (not in the cache yet; later runs load them) …",
+                          highlight=False)
+        failure = _compile_in_child(case)
+        parts = _loaded_parts(case)
+        if parts is None:
+            if console is not None:
+                from rich.markup import escape
 
-            why = failure or f"Numba's cache ({numba.config.CACHE_DIR or 'next to the sources'}) did not keep them"
-            console.print(f"[yellow]this run compiles the kernels itself ({escape(why)}); its last bits may "
-                          "differ from a run that loads them[/]", highlight=False)
-        del parts
-        gc.collect()
-        parts = _parts(case)
-        _warm_up_all(parts)
+                why = failure or f"Numba's cache ({numba.config.CACHE_DIR or 'next to the sources'}) did not keep them"
+                console.print(f"[yellow]this run compiles the kernels itself ({escape(why)}); its last bits may "
+                              "differ from a run that loads them[/]", highlight=False)
+            parts = _parts(case)
     return parts, time.perf_counter() - start
 
 

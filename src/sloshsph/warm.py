@@ -9,7 +9,7 @@ import sys
 
 def main(argv: list[str]) -> int:
     from .config import CaseError, resolve_case
-    from .simulation import _parts, _warm_up_all
+    from .simulation import _parts
 
     if len(argv) != 1:
         print("usage: python -m sloshsph.warm CASE.toml", file=sys.stderr)
@@ -19,7 +19,7 @@ def main(argv: list[str]) -> int:
     except CaseError as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
-    _warm_up_all(_parts(case))
+    _parts(case)  # builds the case and compiles or loads its kernels
     return 0
 
 

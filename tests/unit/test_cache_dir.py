@@ -47,8 +47,8 @@ def test_refuse_compiling_stops_a_compile_and_lets_loaded_kernels_run():
 
 
 def _fake_parts_run(monkeypatch, child):
-    """``simulation._ready`` on a small case whose only 'kernel' is a fresh, uncached njit
-    function, with ``child`` standing in for the compiling child process."""
+    """``simulation._ready`` on a small case whose warm-up's only 'kernel' is a fresh, uncached
+    njit function, with ``child`` standing in for the compiling child process."""
     import io
 
     from numba import njit
@@ -61,34 +61,32 @@ def _fake_parts_run(monkeypatch, child):
     def kernel(x):
         return x + 1.0
 
-    built = []
-    real_parts = simulation._parts
     case = resolve_case("hydrostatic", [], dx=0.05)
-    real_parts(case)  # the set-up's kernels compiled or loaded here, so that only `kernel` is missing
+    simulation._parts(case, warm=False)  # the set-up's kernels compiled or loaded: only `kernel` is missing
+    engines = []
 
-    def parts(case):
-        built.append(real_parts(case))
-        return built[-1]
+    def warm_up(engine, *rest):
+        engines.append(engine)
+        return kernel(1.0)
 
-    monkeypatch.setattr(simulation, "_parts", parts)
-    monkeypatch.setattr(simulation, "_warm_up_all", lambda parts: kernel(1.0))
+    monkeypatch.setattr(simulation, "_warm_up", warm_up)
     monkeypatch.setattr(simulation, "_compile_in_child", lambda case: child(kernel))
     buffer = io.StringIO()
     ready, seconds = simulation._ready(case, Console(file=buffer, width=200))
-    return ready, built, buffer.getvalue(), seconds
+    return ready, engines, buffer.getvalue()
 
 
 def test_ready_compiles_missing_kernels_elsewhere_then_loads_them(monkeypatch):
     def child(kernel):  # the child fills the cache: here, the function's compiled overload
         kernel(0.0)
 
-    ready, built, text, seconds = _fake_parts_run(monkeypatch, child)
+    ready, engines, text = _fake_parts_run(monkeypatch, child)
     assert "compiling the kernels (not in the cache yet" in text and "itself" not in text, text
-    assert len(built) == 2 and ready is built[1]  # a fresh state after the aborted warm-up
-    assert seconds >= 0.0
+    # warmed twice: the first attempt stopped at the missing kernel, the second on a fresh state
+    assert len(engines) == 2 and ready.engine is engines[1] and engines[0] is not engines[1]
 
 
 def test_ready_compiles_here_and_says_so_when_the_child_fails(monkeypatch):
-    ready, built, text, _ = _fake_parts_run(monkeypatch, lambda kernel: "the compiling process failed: boom")
+    ready, engines, text = _fake_parts_run(monkeypatch, lambda kernel: "the compiling process failed: boom")
     assert "this run compiles the kernels itself (the compiling process failed: boom)" in text, text
-    assert len(built) == 3 and ready is built[2]
+    assert len(engines) == 3 and ready.engine is engines[2]
