@@ -14,9 +14,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from sloshsph.config import resolve_case
-from sloshsph.engine import Engine
-from sloshsph.integrators import INTEGRATORS
+from sloshsph.setup import resolve_case
+from sloshsph.simulation import build_parts
 
 
 def best_time(fn, calls: int, chunks: int) -> float:
@@ -39,16 +38,18 @@ def main() -> None:
     parser.add_argument("--chunks", type=int, default=10)
     args = parser.parse_args()
     case = resolve_case(args.case, ["output.snapshots=false", "output.plots=false"], dx=args.dx)
-    engine = Engine(case)
-    integrator = INTEGRATORS[case.time.integrator](engine)
+    parts = build_parts(case)
+    engine = parts.engine
+    follow = parts.state.per_particle(engine.particles)
     t = 0.0
-    print(f"# {args.case}: {engine.state.n} particles; best of {args.chunks} × {args.calls} evaluate calls")
+    print(f"# {args.case}: {engine.particles.n} particles; best of {args.chunks} × {args.calls} evaluate calls")
     for at in sorted(args.at):
         while t < at:
-            t += integrator.step(t)
-        engine.grid.build(engine.state.x)
-        engine.sort_by_cell()
-        print(f"t = {t:.3f} s   evaluate {best_time(engine.evaluate, args.calls, args.chunks):8.1f} µs", flush=True)
+            t += parts.integrator.step(parts.state, engine.particles, engine, t)
+        engine.grid.build(engine.particles.x)
+        engine.sort_by_cell(follow)
+        print(f"t = {t:.3f} s   evaluate {best_time(lambda: engine.evaluate(follow), args.calls, args.chunks):8.1f} µs",
+              flush=True)
 
 
 if __name__ == "__main__":

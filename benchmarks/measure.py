@@ -51,34 +51,31 @@ def _rss_file() -> int | None:
 
 
 def measure_steps(name: str, dx: float | None, steps: int, overrides: list[str], repeat: int = 1) -> dict:
-    from sloshsph.config import resolve_case
-    from sloshsph.engine import Engine
-    from sloshsph.integrators import INTEGRATORS
-    from sloshsph.probes import ProbeSet
-    from sloshsph.simulation import _warm_up
+    from sloshsph.setup import resolve_case
+    from sloshsph.simulation import build_parts, warm_up
 
     case = resolve_case(name, ["output.snapshots=false", "output.plots=false", *overrides], dx=dx)
-    engine = Engine(case)
-    integrator = INTEGRATORS[case.time.integrator](engine)
-    probes = ProbeSet(engine)
-    compile_s = _warm_up(engine, probes)
+    start = time.perf_counter()
+    parts = warm_up(build_parts(case))
+    compile_s = time.perf_counter() - start
+    engine, integrator, state = parts.engine, parts.integrator, parts.state
     t = 0.0
     for _ in range(3):
-        t += integrator.step(t)
+        t += integrator.step(state, engine.particles, engine, t)
     best = float("inf")
     for _ in range(repeat):  # best of `repeat` equal chunks: the machine's noise is ±5 %
         start = time.perf_counter()
         for _ in range(steps):
-            t += integrator.step(t)
+            t += integrator.step(state, engine.particles, engine, t)
         best = min(best, time.perf_counter() - start)
-    n = engine.state.n
-    return {"case": name, "particles": n, "fluid": engine.state.n_fluid, "steps": steps, "wall": best,
+    n = engine.particles.n
+    return {"case": name, "particles": n, "fluid": engine.particles.n_fluid, "steps": steps, "wall": best,
             "rate": n * steps / best, "compile": compile_s, "repeat": repeat}
 
 
 def measure_full(name: str, dx: float | None, overrides: list[str], end: float | None) -> dict:
-    from sloshsph.config import resolve_case
-    from sloshsph.simulation import run
+    from sloshsph.api import run
+    from sloshsph.setup import resolve_case
 
     case = resolve_case(name, ["output.snapshots=false", "output.plots=false", *overrides], dx=dx,
                         end_time=end)
@@ -96,10 +93,10 @@ def measure_floor() -> dict:
     first kernel call, cached or not."""
     import numpy as np
 
-    from sloshsph.neighbors import point_cell
+    from sloshsph.neighbors import cell_index
 
     start = time.perf_counter()
-    point_cell(0.5, 0.5, 0.0, 0.0, 1.0, 2, 2)
+    cell_index((0.5, 0.5), (0.0, 0.0), 1.0, (2, 2))
     return {"case": "numba floor", "particles": 0, "steps": 0, "wall": 0.0, "rate": 0.0,
             "compile": time.perf_counter() - start, "numpy": np.__version__, "numba": numba.__version__}
 

@@ -16,11 +16,10 @@ import argparse
 import numpy as np
 
 from benchmarks.evaluate_times import best_time
-from sloshsph.config import resolve_case
-from sloshsph.engine import Engine
-from sloshsph.integrators import INTEGRATORS
 from sloshsph.physics.eos import update_pressure
 from sloshsph.physics.rates import compute_rates, compute_rates_gather
+from sloshsph.setup import resolve_case
+from sloshsph.simulation import build_parts
 
 
 def timed(fn, repeat):
@@ -37,29 +36,27 @@ def main() -> None:
     parser.add_argument("--at", type=float, default=0.0, help="advance to this time first [s]")
     args = parser.parse_args()
     case = resolve_case(args.case, ["output.snapshots=false", "output.plots=false", *args.set], dx=args.dx)
-    e = Engine(case)
-    integrator = INTEGRATORS[case.time.integrator](e)
+    parts = build_parts(case)
+    e, integrator, state = parts.engine, parts.integrator, parts.state
+    s = e.particles
     t = 0.0
     for _ in range(20):
-        t += integrator.step(t)
+        t += integrator.step(state, s, e, t)
     while t < args.at:
-        t += integrator.step(t)
-    s = e.state
-    sph = case.sph
-    args_rates = lambda: (s.x, s.v, e.v_visc, s.rho, s.p, e.c, s.m, s.h, s.kind, *e.grid.arrays(),  # noqa: E731
-                          e.kernel.kid, e.kernel.support, sph.symmetrization == "max",
-                          sph.artificial_viscosity.alpha, sph.artificial_viscosity.beta, e.nu,
-                          sph.xsph, e.diffusion, e.delta, e.c0, e.rho0, e.b, e.gamma, e.gx, e.gy,
-                          e.boundary.mode, e.wall_strength, e.wall_r0, e.lj_p1, e.lj_p2)
-    out = (e.acc, e.drho, e.dx_xsph, e.mu_max)  # as Engine.evaluate passes them
-    out_gather = (e.acc, e.drho, e.dx_xsph, np.zeros(s.n))  # the gather form always fills μ_max
+        t += integrator.step(state, s, e, t)
+    d = case.derived
+    r = e.rates_now
+    follow = state.per_particle(s)
+    args_rates = lambda: (s.x, s.v, e.viscous_velocity(), s.rho, s.p, r.c, s.m, s.h, s.kind, e.grid,  # noqa: E731
+                          e.constants, e.gravity, d.law)
+    out = (r.acc, r.drho, r.dx_xsph, r.mu_max)  # as Engine.evaluate passes them
+    out_gather = (r.acc, r.drho, r.dx_xsph, np.zeros(s.n))  # the gather form always fills μ_max
     rows = {
-        "whole step (leap-frog)": lambda: integrator.step(t),
+        "whole step (leap-frog)": lambda: integrator.step(state, s, e, t),
         "cell binning": lambda: e.grid.build(s.x),
-        "re-sort by cell (every sort_interval steps)": e.sort_by_cell,
-        "equation of state": lambda: update_pressure(s.rho, s.p, e.c, e.rho0, e.b, e.gamma, e.c0),
-        "pair loop (each pair once)": lambda: compute_rates(*args_rates(), *out, work=e._pair_work,
-                                                            uniform_h=e._uniform_h),
+        "re-sort by cell (every sort_interval steps)": lambda: e.sort_by_cell(follow),
+        "equation of state": lambda: update_pressure(s.rho, s.p, r.c, d.rho0, d.tait_b, d.gamma, d.sound_speed),
+        "pair loop (each pair once)": lambda: compute_rates(*args_rates(), *out, work=e._pair_work),
         "pair loop, gather form (each pair twice)": lambda: compute_rates_gather(*args_rates(), *out_gather),
         "adaptive time step": e.time_step,
     }
@@ -74,7 +71,7 @@ def main() -> None:
         a[k] = a[k].astype(np.float32)
     out32 = [np.zeros_like(o, dtype=np.float32) for o in out]
     work32 = np.zeros((s.n, 2), np.float32)
-    ms = timed(lambda: compute_rates(*a, *out32, work=work32, uniform_h=e._uniform_h), args.repeat)
+    ms = timed(lambda: compute_rates(*a, *out32, work=work32), args.repeat)
     err = [float(np.max(np.abs(o32 - r)) / max(np.max(np.abs(r)), 1e-30)) if r.size else 0.0
            for o32, r in zip(out32, ref)]
     print(f"{'pair loop, float32 (positions float64)':<46} {ms:8.3f} ms   largest relative change: "

@@ -1,37 +1,41 @@
-"""sloshsph: weakly-compressible SPH for liquid sloshing, with the thesis' Coulomb wall."""
+"""sloshsph: weakly-compressible SPH for liquid sloshing, with the thesis' Coulomb wall.
+
+The Python API (see the README, "From Python")::
+
+    import sloshsph as ss
+    case = ss.load_case("kishev-2006", dx=0.01, set={"sph.boundary": "lennard_jones"})
+    res = ss.run(case, out="out/k")
+    res.probes, res.forces, res.summary, res.impacts
+
+:func:`load_case`, :func:`run`, :func:`cases`, :class:`Case`, :class:`Result`, the parameter
+studies (:func:`load_study`, :func:`run_study`) and the errors
+(:class:`CaseError`, :class:`RunFailed`, …) are imported on first use, so that ``import
+sloshsph`` stays light.
+"""
+
+from . import kernel_cache
 
 __version__ = "0.1.0"
 
+kernel_cache.configure()
 
-def _numba_cache_dir() -> None:
-    """Keep the compiled kernels in a folder named after a hash of the package's sources.
+# name → module of the public API (imported when first used)
+_API = {"load_case": "api", "run": "api", "cases": "api", "Result": "api", "load_study": "sweep", "run_study": "sweep",
+        "Case": "setup", "CaseError": "errors", "RunFailed": "errors", "CheckpointError": "errors",
+        "StudyError": "errors", "SloshError": "errors"}
 
-    Numba invalidates a cached function when its own file changes, not when a function it
-    inlines from another module does: after an update that touched only ``neighbors.py`` the
-    probes would keep the old cell numbering.  One cache folder per source version rules that
-    out.  ``NUMBA_CACHE_DIR`` set by the user wins; otherwise the folder is
-    ``$SLOSHSPH_CACHE_DIR`` (default ``~/.cache/sloshsph``)/numba-<hash>.
-    """
-    import hashlib
-    import os
-    from pathlib import Path
-
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        return
-    digest = hashlib.sha1()
-    here = Path(__file__).resolve().parent
-    for path in sorted(here.rglob("*.py")):
-        digest.update(path.relative_to(here).as_posix().encode())
-        digest.update(path.read_bytes())
-    base = Path(os.environ.get("SLOSHSPH_CACHE_DIR", Path.home() / ".cache" / "sloshsph"))
-    folder = base / f"numba-{digest.hexdigest()[:16]}"
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError:  # read-only home: fall back to Numba's default (next to the sources)
-        return
-    import numba
-
-    numba.config.CACHE_DIR = str(folder)
+__all__ = ["__version__", *_API]
 
 
-_numba_cache_dir()
+def __getattr__(name: str):
+    if name in _API:
+        from importlib import import_module
+
+        value = getattr(import_module(f"{__name__}.{_API[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -1,9 +1,11 @@
 """Checkpoints: everything a run needs to go on exactly where it stopped.
 
-A checkpoint is one ``.npz`` file in ``OUT/checkpoints/`` (``checkpoint-<steps>.npz``) holding
-the particle arrays in their current (cell-sorted) order, the rates the next step starts from,
-the integrator's half-step arrays, the probe, force and leak histories so far, and a JSON
-record of the loop's scalars (time, step count, next output times, Δt bounds, timers).  It is
+A checkpoint is one ``.npz`` file in ``OUT/checkpoints/`` (``checkpoint-<steps>.npz``) holding,
+by field name, the particle arrays in their current (cell-sorted) order (``particles.<field>``),
+the rates the next step starts from (``rates.<field>``), the integrator state's per-particle
+fields (``integrator.<field>``), the probe, force and leak histories so far, and a JSON record
+of the loop's scalars (time, step count, next output times, Δt bounds, timers) and of the
+integrator state's scalars.  It is
 written to a temporary name, flushed to disk (fsync) and renamed, so a checkpoint is complete
 or absent; the newest ``keep`` are kept.
 
@@ -21,12 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-FORMAT = 1
+from .errors import CheckpointError
+
+FORMAT = 2  # 2: arrays stored by the field names of Particles, Rates and the integrator state
 FOLDER = "checkpoints"
-
-
-class CheckpointError(ValueError):
-    """No usable checkpoint, or one that belongs to another run."""
 
 
 def config_digest(config_text: str) -> str:

@@ -16,7 +16,9 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from .config import PROBE_UNITS, CaseError, builtin_case_names, case_to_toml, load_case_dict, resolve_case
+from .config import PROBE_UNITS, builtin_case_names, case_to_toml, load_case_dict
+from .errors import CaseError, CheckpointError, CompareError, RunFailed, StudyError
+from .setup import resolve_case
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="SPH simulation of liquid sloshing and dam breaks, with wall loads.")
@@ -81,8 +83,7 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
                 quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
                 threads: Optional[int] = typer.Option(None, "--threads", min=1, help=THREADS_HELP)) -> None:
     """Run a case and write probes, snapshots, plots and a summary to the output folder."""
-    from .checkpoint import CheckpointError
-    from .simulation import RunFailed, run
+    from .api import run
 
     try:
         if resume is not None:
@@ -141,7 +142,7 @@ def compare_command(folders: List[Path] = typer.Argument(..., help="output folde
                     start: Optional[float] = typer.Option(None, "--from", help="peak window start [s]"),
                     end: Optional[float] = typer.Option(None, "--to", help="peak window end [s]")) -> None:
     """Plot one probe from several runs together and report each run's peak reduction."""
-    from .compare import CompareError, compare
+    from .compare import compare
 
     window = None if start is None and end is None else (start or 0.0, end if end is not None else float("inf"))
     try:
@@ -217,7 +218,7 @@ def sweep_command(study: str = typer.Argument(None, help="built-in study name or
                   quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
                   list_: bool = typer.Option(False, "--list", help="list the built-in studies")) -> None:
     """Run a parameter study (grid or zipped lists of case keys) on all cores or a Dask cluster."""
-    from .sweep import StudyError, builtin_study_names, load_study, run_study
+    from .sweep import builtin_study_names, load_study, run_study
 
     if list_:
         for name in builtin_study_names():
@@ -298,8 +299,8 @@ def _folder_case(folder: Path):
 def plot_command(folder: Path = typer.Argument(..., help="a run's output folder")) -> None:
     """Draw a run's figures again: particles by pressure and by speed, probe histories with
     impacts marked and reference data, the report."""
-    from .export import write_report
-    from .simulation import redraw
+    from .plots import redraw
+    from .report import write_report
 
     try:
         case = _folder_case(folder)
@@ -321,7 +322,7 @@ def animate_command(folder: Path = typer.Argument(..., help="a run's output fold
     """An animation of the flow (MP4 or GIF) with the moving tank and a time stamp."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    from .export import animate
+    from .animation import animate
 
     if field not in ("pressure", "speed"):
         _fail(f"--field: {field!r} is neither pressure nor speed")
@@ -350,7 +351,7 @@ def animate_command(folder: Path = typer.Argument(..., help="a run's output fold
 @app.command("vtk")
 def vtk_command(folder: Path = typer.Argument(..., help="a run's output folder")) -> None:
     """Write the snapshots as ParaView files (particles.pvd, outline.pvd, vtk/*.vtp)."""
-    from .export import write_vtk
+    from .vtk import write_vtk
 
     try:
         case = _folder_case(folder)

@@ -8,11 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import CompareError
 from .io import read_probes_csv, write_json
-
-
-class CompareError(ValueError):
-    """A folder is not a run output, or lacks the probe."""
+from .plots import plot_comparison
 
 
 def load_run(folder: Path) -> tuple[str, dict]:
@@ -32,8 +30,6 @@ def compare(folders: list[Path], probe: str, out_png: Path, window: tuple[float,
     Runs are named by their case, and by case and folder when several runs of one case are
     compared.  In the JSON file an open window end (``--from`` without ``--to``) is ``null``.
     """
-    from .plots import plot_comparison
-
     loaded = [(Path(folder), *load_run(Path(folder))) for folder in folders]
     cases = [name for _, name, _ in loaded]
     runs = []

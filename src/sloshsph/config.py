@@ -1,9 +1,11 @@
-"""Case configuration: every option, its default, unit and meaning, in one place.
+"""The case schema: every option, its default, unit and meaning, in one place — options only.
 
 A case is resolved in layers: the defaults below < a case file (TOML) < command-line
 overrides (``--set section.key=value``, ``--dx``, ``--end-time``).  Unknown keys and wrong
-types are errors.  :func:`resolve_case` returns a validated :class:`Case`; every problem a
-user can make is reported as a :class:`CaseError` with a one-line message that names the key.
+types are errors (:class:`~sloshsph.errors.CaseError`, one line naming the key).  What follows
+from the options — sound speed, smoothing lengths, wall spacing and layers, the stable Δt —
+is derived once, in :mod:`sloshsph.setup`, which also checks the geometry
+(:func:`sloshsph.setup.resolve_case` is the whole pipeline).
 
 The key names here are a public interface (other tools write case files): keep them, add
 aliases rather than rename.
@@ -13,32 +15,28 @@ from __future__ import annotations
 
 import copy
 import re
-import math
 import tomllib
 from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-import numpy as np
 import tomli_w
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import Field, ValidationError, create_model, field_validator, model_validator
 
-Auto = Literal["auto"]
+from .boundaries import BOUNDARIES
+from .errors import CaseError
+from .geometry import BAFFLE_SHAPES, TANK_SHAPES
+from .integrators import INTEGRATORS
+from .kernels import KERNELS
+from .motion import MOTIONS
+from .options import Auto, Section
 
 
 # [x, y], [x0, x1], [horizontal, vertical]: two finite numbers
 Pair = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
 
 
-class CaseError(ValueError):
-    """A user mistake in a case: unknown key, wrong type, impossible geometry, unstable dt.
-
-    The message is one line and starts with the offending key.
-    """
-
-
-class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, validate_default=True)
+_Section = Section
 
 
 # --------------------------------------------------------------------------------------------
@@ -63,8 +61,6 @@ class TimeSection(_Section):
     @field_validator("integrator")
     @classmethod
     def _known_integrator(cls, value: str) -> str:
-        from .integrators import INTEGRATORS
-
         return _one_of(value, INTEGRATORS)
 
 
@@ -95,11 +91,6 @@ class FluidSection(_Section):
             raise ValueError("gravity vector must have 2 components [gx, gy]")
         return value
 
-    def gravity_vector(self) -> tuple[float, float]:
-        if isinstance(self.gravity, list):
-            return float(self.gravity[0]), float(self.gravity[1])
-        return 0.0, -float(self.gravity)
-
 
 class TankSection(_Section):
     shape: str = Field("rectangle", description='tank outline: "rectangle", "chamfered" or "polygon"')
@@ -117,8 +108,6 @@ class TankSection(_Section):
     @field_validator("shape")
     @classmethod
     def _known_shape(cls, value: str) -> str:
-        from .geometry import TANK_SHAPES
-
         return _one_of(value, TANK_SHAPES)
 
 
@@ -162,36 +151,7 @@ class DensityDiffusion(_Section):
     delta: float = Field(0.1, ge=0, le=1, description="δ coefficient [-]")
 
 
-class CoulombWall(_Section):
-    """Coulomb repulsion of the thesis: a = K·q_f·q_w / r² along x_ij/r, for r < r0."""
-
-    strength: float = Field(
-        0.2, gt=0, description="non-dimensional strength k_c: K·q_f·q_w = k_c·U²·(1 + ν/(U·dx))·r0, "
-        'U = c0/10, when constant = "auto" — one value for every case and resolution')
-    constant: Union[Auto, Annotated[float, Field(gt=0)]] = Field(
-        "auto", description="Coulomb constant K [m³/s² per charge²], or auto (from strength)")
-    charge_fluid: float = Field(5.0, gt=0, description="charge q_f of fluid particles [-] (thesis: 5)")
-    charge_wall: float = Field(5.0, gt=0, description="charge q_w of wall particles [-] (thesis: 5)")
-    cutoff: Union[Auto, Annotated[float, Field(gt=0)]] = Field(
-        "auto", description='cut-off distance r0 [m]; "auto": dx/2 for zero-pressure walls (the thesis), '
-        "0.75·Δx_vp for walls with a pressure")
-
-
-class LennardJonesWall(_Section):
-    """Lennard-Jones repulsion (Monaghan 1994): a = D[(r0/r)^p1 − (r0/r)^p2]·x_ij/r², r < r0."""
-
-    strength: float = Field(
-        2.5, gt=0, description="non-dimensional well depth: D = strength·U²·(1 + ν/(U·dx)), U = c0/10, "
-        'when D = "auto" (≈ 5·g·H with the default sound speed, as Monaghan 1994)')
-    D: Union[Auto, Annotated[float, Field(gt=0)]] = Field("auto", description="well depth D [m²/s²]")
-    p1: int = Field(12, gt=0, description="repulsive exponent [-]")
-    p2: int = Field(4, gt=0, description="attractive exponent [-]")
-    cutoff: Union[Auto, Annotated[float, Field(gt=0)]] = Field(
-        "auto", description='cut-off distance r0 [m]; "auto": dx/2 for zero-pressure walls (the thesis), '
-        "0.75·Δx_vp for walls with a pressure")
-
-
-class SphSection(_Section):
+class _SphOptions(_Section):
     kernel: str = Field("wendland_c2", description='"cubic_spline", "gaussian" or "wendland_c2"')
     h_factor: float = Field(1.5, gt=0.5, le=3, description="fluid smoothing length h = κ·dx, κ [-]")
     boundary_h_factor: Union[Auto, Annotated[float, Field(gt=0.5, le=3)]] = Field(
@@ -219,22 +179,24 @@ class SphSection(_Section):
                                "100 measured fastest on benchmark-dam-break (benchmarks/RESULTS.md)")
     artificial_viscosity: ArtificialViscosity = Field(default_factory=ArtificialViscosity)
     density_diffusion: DensityDiffusion = Field(default_factory=DensityDiffusion)
-    coulomb: CoulombWall = Field(default_factory=CoulombWall)
-    lennard_jones: LennardJonesWall = Field(default_factory=LennardJonesWall)
 
     @field_validator("kernel")
     @classmethod
     def _known_kernel(cls, value: str) -> str:
-        from .kernels import KERNELS
-
         return _one_of(value, KERNELS)
 
     @field_validator("boundary")
     @classmethod
     def _known_boundary(cls, value: str) -> str:
-        from .boundaries import BOUNDARIES
-
         return _one_of(value, BOUNDARIES)
+
+
+# each wall treatment's own options, declared in its module (``Options``), are a table of [sph]
+# named after the treatment: [sph.coulomb], [sph.lennard_jones]
+SphSection = create_model(
+    "SphSection", __base__=_SphOptions, __doc__="The [sph] section: method options (see each field).",
+    **{t.name: (t.Options, Field(default_factory=t.Options, description=f"{t.name} wall constants"))
+       for t in BOUNDARIES.values() if t.Options is not None})
 
 
 class OutputSection(_Section):
@@ -322,8 +284,6 @@ class MotionSection(_Section):
     @field_validator("type")
     @classmethod
     def _known_motion(cls, value: str) -> str:
-        from .motion import MOTIONS
-
         return _one_of(value, MOTIONS)
 
     @field_validator("delimiter")
@@ -357,8 +317,6 @@ class Baffle(_Section):
     @field_validator("shape")
     @classmethod
     def _known_shape(cls, value: str) -> str:
-        from .geometry import BAFFLE_SHAPES
-
         return _one_of(value, BAFFLE_SHAPES)
 
 
@@ -374,118 +332,6 @@ class Case(_Section):
     sph: SphSection = Field(default_factory=SphSection)
     output: OutputSection = Field(default_factory=OutputSection)
     probe: list[Probe] = Field(default_factory=list)
-
-    # ---- derived quantities (documented once, used everywhere) -----------------------------
-    def fill_boxes(self) -> list[tuple[float, float, float, float]]:
-        """Fluid blocks as (x0, x1, y0, y1) in the tank frame [m]; a ``depth`` block spans the
-        tank's width from its lowest point (clipped to the outline when particles are made)."""
-        from .geometry import build_tank
-
-        boxes = []
-        tank = None
-        for block in self.fill:
-            if block.depth is not None:
-                tank = tank or build_tank(self)
-                (lx, ly), (ux, _) = tank.lower, tank.upper
-                top = ly + block.depth + (abs(block.wave_amplitude) if block.wave_start == "elevation" else 0.0)
-                boxes.append((float(lx), float(ux), float(ly), float(top)))
-            else:
-                boxes.append((float(block.x[0]), float(block.x[1]), float(block.y[0]), float(block.y[1])))
-        return boxes
-
-    def fill_surfaces(self) -> list:
-        """Per fill block, the initial free surface y(x) of a wavy depth layer, else None."""
-        out = []
-        for block, (x0, x1, y0, _) in zip(self.fill, self.fill_boxes()):
-            if block.depth is not None and block.wave_amplitude and block.wave_start == "elevation":
-                a, n, depth, length = block.wave_amplitude, block.wave_mode, block.depth, x1 - x0
-                out.append(lambda x, a=a, n=n, d=depth, x0=x0, L=length, y0=y0:
-                           y0 + d + a * np.cos(n * math.pi * (x - x0) / L))
-            else:
-                out.append(None)
-        return out
-
-    def fill_velocities(self) -> list:
-        """Per fill block, a function (x, y) → (u, v) of the initial velocity, else None.
-
-        Linear mode n of a rectangular tank (Faltinsen & Timokha 2009) at the instant the
-        surface is flat: φ = B·cos(k x')·cosh(k y')/cosh(k h)·cos(ωt), B = g·a/ω, with x', y'
-        measured from the block's lower-left corner.
-        """
-        out = []
-        g = math.hypot(*self.fluid.gravity_vector())
-        for block, (x0, x1, y0, _) in zip(self.fill, self.fill_boxes()):
-            if block.depth is not None and block.wave_amplitude and block.wave_start == "velocity":
-                depth, length = block.depth, x1 - x0
-                k = block.wave_mode * math.pi / length
-                omega = math.sqrt(g * k * math.tanh(k * depth))
-                big_b = g * block.wave_amplitude / omega
-
-                def velocity(x, y, k=k, b=big_b, d=depth, x0=x0, y0=y0):
-                    xs, ys = x - x0, y - y0
-                    u = -b * k * np.sin(k * xs) * np.cosh(k * ys) / np.cosh(k * d)
-                    v = b * k * np.cos(k * xs) * np.sinh(k * ys) / np.cosh(k * d)
-                    return u, v
-
-                out.append(velocity)
-            else:
-                out.append(None)
-        return out
-
-    def max_fluid_height(self) -> float:
-        """Highest fluid column top above the tank bottom [m]."""
-        return max((box[3] for box in self.fill_boxes()), default=0.0)
-
-    def sound_speed(self) -> float:
-        """c0 [m/s]: given, or 10·max(sqrt(2 g H), |lid velocity|) (Monaghan 1994)."""
-        if self.fluid.sound_speed != "auto":
-            return float(self.fluid.sound_speed)
-        gx, gy = self.fluid.gravity_vector()
-        g = math.hypot(gx, gy)
-        u_max = max(math.sqrt(2.0 * g * self.max_fluid_height()), abs(self.tank.lid_velocity))
-        if u_max <= 0.0:
-            raise CaseError("fluid.sound_speed: cannot be derived without gravity or lid motion; give a value")
-        return 10.0 * u_max
-
-    def walls_have_pressure(self) -> bool:
-        """Wall particles carry a fluid-like pressure (dynamic walls, or extrapolated)."""
-        from .boundaries import BOUNDARIES
-
-        boundary = BOUNDARIES[self.sph.boundary]
-        return boundary.dynamic_density or boundary.always_extrapolated or self.sph.wall_pressure != "zero"
-
-    def boundary_spacing(self) -> float:
-        """Δx_vp [m]: given, or dx/2 (zero-pressure virtual particles) / dx (walls with pressure)."""
-        if self.particles.boundary_spacing != "auto":
-            return float(self.particles.boundary_spacing)
-        return self.particles.dx * (1.0 if self.walls_have_pressure() else 0.5)
-
-    def boundary_layers(self) -> int:
-        """Number of wall layers: given, or 2 (zero-pressure virtual particles) / 3."""
-        if self.particles.boundary_layers != "auto":
-            return int(self.particles.boundary_layers)
-        return 3 if self.walls_have_pressure() else 2
-
-    def smoothing_length(self) -> float:
-        """Fluid h = κ·dx [m]."""
-        return self.sph.h_factor * self.particles.dx
-
-    def boundary_smoothing_length(self) -> float:
-        """Wall h_vp = κ_vp·Δx_vp [m]; "auto": 1.2·Δx_vp (thesis) or h (walls with pressure)."""
-        if self.sph.boundary_h_factor != "auto":
-            return float(self.sph.boundary_h_factor) * self.boundary_spacing()
-        if self.walls_have_pressure():
-            return self.smoothing_length()
-        return 1.2 * self.boundary_spacing()
-
-    def first_layer_offset(self) -> float:
-        """Distance of the first wall layer outside the wall surface [m].
-
-        Walls with a pressure continue the fluid lattice (first layer Δx_vp/2 outside, the
-        wall surface midway between wall and fluid particles, as in DualSPHysics and Adami et
-        al. 2012); zero-pressure virtual particles sit on the wall line (Liu & Liu 2003).
-        """
-        return 0.5 * self.boundary_spacing() if self.walls_have_pressure() else 0.0
 
 
 def _one_of(value: str, registry: dict) -> str:
@@ -574,23 +420,25 @@ def _list_index(node: list, part: str, key: str) -> int:
     return index
 
 
-def resolve_case(source: str | Path | dict, overrides: list[str] | None = None,
-                 dx: float | None = None, end_time: float | None = None) -> Case:
-    """Defaults < case (name, path or dict) < ``--set`` overrides < ``--dx`` / ``--end-time``."""
+def validate_case(source: str | Path | dict, overrides: list | None = None,
+                  dx: float | None = None, end_time: float | None = None, model: type | None = None):
+    """Defaults < case (name, path or dict) < overrides < ``--dx`` / ``--end-time``, checked
+    against the schema (types, ranges, known keys and registry names) as a ``model`` (default
+    :class:`Case`).  An override is a ``"key=value"`` string as ``--set`` takes it, or a
+    (key, value) pair.  The geometry and the time step are checked by
+    :func:`sloshsph.setup.resolve_case`, which users call."""
     data = copy.deepcopy(source) if isinstance(source, dict) else load_case_dict(source)
-    for text in overrides or []:
-        key, value = parse_override(text)
-        set_path(data, key, value)
+    for item in overrides or []:
+        key, value = item if isinstance(item, tuple) else parse_override(item)
+        set_path(data, key, copy.deepcopy(value))
     if dx is not None:
         set_path(data, "particles.dx", float(dx))
     if end_time is not None:
         set_path(data, "time.end", float(end_time))
     try:
-        case = Case.model_validate(data)
+        return (model or Case).model_validate(data)
     except ValidationError as err:
         raise CaseError(_format_validation_error(err)) from None
-    check_geometry(case)
-    return case
 
 
 _IDENT = re.compile(r"^[A-Za-z_][\w\-]*$")
@@ -632,69 +480,15 @@ def _format_validation_error(err: ValidationError) -> str:
     return f"{key}: {message}{suffix}"
 
 
-def check_geometry(case: Case) -> None:
-    """Reject impossible geometry with a message naming the key."""
-    from .geometry import GeometryError, build_tank
-
-    try:
-        tank = build_tank(case)
-    except GeometryError as err:
-        raise CaseError(str(err)) from None
-    (lx, ly), (ux, uy) = tank.lower, tank.upper
-    dx = case.particles.dx
-    if dx >= min(ux - lx, uy - ly):
-        raise CaseError(f"particles.dx: {dx} m is not smaller than the tank ({ux - lx:g} × {uy - ly:g} m)")
-    if not case.fill:
-        raise CaseError("fill: the case has no fluid; add a [[fill]] block")
-    eps = 1e-9
-    for index, (x0, x1, y0, y1) in enumerate(case.fill_boxes()):
-        corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
-        if case.fill[index].depth is not None:
-            corners = np.array([[0.5 * (x0 + x1), y1]])  # a layer: its surface must be in the tank
-        if not np.all(tank.contains(corners, margin=-eps * max(ux - lx, 1.0))):
-            raise CaseError(f"fill.{index}: block x=[{x0}, {x1}] y=[{y0}, {y1}] lies outside the "
-                            f"tank ({lx:g}..{ux:g}, {ly:g}..{uy:g} m)")
-        if (x1 - x0) < dx or (y1 - y0) < dx:
-            raise CaseError(f"fill.{index}: block is thinner than one particle spacing dx = {dx} m")
-    for index, probe in enumerate(case.probe):
-        if probe.position is not None:
-            if not tank.contains(np.array([probe.position], float), margin=-1e-6)[0]:
-                raise CaseError(f"probe.{index}.position: {probe.position} lies outside the tank")
-        if probe.x is not None and not (lx <= probe.x <= ux):
-            raise CaseError(f"probe.{index}.x: {probe.x} lies outside the tank ({lx:g}..{ux:g}) m")
-    names = [p.name for p in case.probe]
-    if len(set(names)) != len(names):
-        raise CaseError("probe: probe names must be unique")
-    from .geometry import baffle_polygon
-
-    for index, baffle in enumerate(case.baffle):
-        try:
-            polygon = baffle_polygon(baffle, tank)
-        except GeometryError as err:
-            raise CaseError(f"baffle.{index}.{err}") from None
-        if not np.all(tank.contains(polygon, margin=-1e-6)):
-            raise CaseError(f"baffle.{index}: the baffle reaches outside the tank")
-    if case.time.dt != "auto":
-        from .simulation import stable_time_step
-
-        limit = stable_time_step(case)
-        if case.time.dt > limit:
-            raise CaseError(f"time.dt: {case.time.dt:g} s is above the stability limit {limit:.3g} s "
-                            "(CFL 0.4·h/c0, force and viscous limits); use a smaller dt or \"auto\"")
-    if case.motion.type != "none":
-        from .motion import build_motion
-
-        build_motion(case)  # reads and checks a table file, segment order
-
-
 def case_to_toml(case: Case) -> str:
     """The fully resolved case as TOML (None-valued optional keys left out)."""
-    return tomli_w.dumps(_drop_none(case.model_dump()))
+    return tomli_w.dumps(drop_none(case.model_dump()))
 
 
-def _drop_none(value):
+def drop_none(value):
+    """A dumped case (nested dicts and lists) without its None-valued optional keys."""
     if isinstance(value, dict):
-        return {k: _drop_none(v) for k, v in value.items() if v is not None}
+        return {k: drop_none(v) for k, v in value.items() if v is not None}
     if isinstance(value, list):
-        return [_drop_none(v) for v in value]
+        return [drop_none(v) for v in value]
     return value

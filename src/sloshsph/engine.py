@@ -1,73 +1,78 @@
-"""The SPH engine: a case turned into particles, parameters and work arrays.
+"""The SPH engine: a case turned into particles, and the rate evaluation over them.
 
-:class:`Engine` owns the particle state and evaluates the rates (:meth:`Engine.evaluate`)
-and the adaptive time step (:meth:`Engine.time_step`).  It resolves every option of the case
-once, at set-up, into the scalars the Numba loops take; the integrators
-(:mod:`sloshsph.integrators`) and the time loop (:mod:`sloshsph.simulation`) use it.
+:class:`Engine` owns the particles (:class:`~sloshsph.state.Particles`), the rates of the last
+evaluation (:class:`Rates`), the neighbour grid and the tank's pose.  It is the ``system`` the
+integrators step (:mod:`sloshsph.integrators`): :meth:`Engine.rates` places the walls at a
+stage time and evaluates every rate, :meth:`Engine.time_step` gives the adaptive step.  Every
+option comes resolved from :attr:`sloshsph.setup.Case.derived`; the wall treatment's hooks
+(:mod:`sloshsph.boundaries.treatment`) place the wall particles, set their pressure before
+each pair loop and give the pair loop its repulsive force law.
+
+Hooks for what comes next: the particle arrays are (N, dim) and the kernels read the
+dimension from the grid; with ``loads=True`` every evaluation also leaves the force of the
+fluid on each wall particle in ``rates.load`` (:meth:`Engine.body_loads` sums it per body), for
+a body whose motion depends on it; and a tank whose motion is not known in advance gets a
+grid that follows it (:meth:`Engine.ensure_grid`).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numba import njit, prange
 
-from .boundaries import BOUNDARIES
-from .boundaries.extrapolation import extrapolate_wall_pressure
-from .config import Case
-from .geometry import (Tank, baffle_polygon, build_tank, fluid_particles, solid_particles, surface_above,
-                       wall_particles)
-from .motion import Kinematics, build_motion, inverse_transform, transform
-from .kernels import KERNELS
+from .frames import Kinematics, inverse_transform, place_rigid, transform
+from .geometry import (baffle_polygon, fill_surfaces, fill_velocities, fluid_particles, solid_particles,
+                       surface_above, wall_particles)
+from .motion import build_motion
 from .neighbors import CellGrid
-from .physics.eos import hydrostatic_density, tait_b, update_pressure
-from .physics.rates import (DIFFUSION_FOURTAKAS, DIFFUSION_MOLTENI, DIFFUSION_NONE, compute_rates,
-                            summation_density)
-from .state import FLUID, WALL, Particles, permute_in_place
-
-DIFFUSION = {"none": DIFFUSION_NONE, "molteni": DIFFUSION_MOLTENI, "fourtakas": DIFFUSION_FOURTAKAS}
+from .physics.eos import hydrostatic_density, update_pressure
+from .physics.rates import PairConstants, compute_rates, summation_density, wall_loads
+from .setup import Case
+from .state import FLUID, WALL, Particles, permute_in_place, space
 
 
-def build_particles(case: Case, tank: Tank) -> Particles:
+def build_particles(case: Case) -> Particles:
     """Fluid lattice plus wall layers and baffles, with a hydrostatic initial density."""
-    boundary = BOUNDARIES[case.sph.boundary]
+    d = case.derived
+    tank, walls_at = d.tank, d.walls
     dx = case.particles.dx
-    spacing = case.boundary_spacing()
-    rho0 = case.fluid.density
-    gx, gy = case.fluid.gravity_vector()
-    g = math.hypot(gx, gy)
-    b = tait_b(rho0, case.sound_speed(), case.fluid.gamma)
+    rho0, g, b = d.rho0, d.g, d.tait_b
 
     solids = [baffle_polygon(baffle, tank) for baffle in case.baffle]
-    fluid, fluid_surface, fluid_block, fluid_area = fluid_particles(tank, case.fill_boxes(), dx, solids,
-                                                        case.fill_surfaces())
-    walls = [wall_particles(tank, spacing, case.boundary_layers(), case.first_layer_offset())]
+    boxes = list(d.fill_boxes)
+    fluid, fluid_surface, fluid_block, fluid_area = fluid_particles(tank, boxes, dx, solids,
+                                                                    fill_surfaces(case.fill, boxes))
+    walls = [wall_particles(tank, walls_at.spacing, walls_at.layers, walls_at.first_offset)]
     bodies = [np.zeros(len(walls[0]), np.int16)]
     for k, polygon in enumerate(solids):
-        pts = solid_particles(polygon, spacing)
+        pts = solid_particles(polygon, walls_at.spacing)
         walls.append(pts)
         bodies.append(np.full(len(pts), k + 1, np.int16))
     walls = np.concatenate(walls)
-    wall_surface = surface_above(walls, case.fill_boxes())
+    wall_surface = surface_above(walls, boxes)
 
     x = np.concatenate([fluid, walls])
     n_f, n_w = len(fluid), len(walls)
     kind = np.concatenate([np.full(n_f, FLUID, np.int8), np.full(n_w, WALL, np.int8)])
     surface = np.concatenate([fluid_surface, wall_surface])
     depth = surface - x[:, 1]
-    rho = hydrostatic_density(depth, rho0, g, b, case.fluid.gamma)
-    if not boundary.dynamic_density:
-        rho[n_f:] = rho0  # repulsive walls: virtual particles at the reference density
-    m = np.concatenate([rho0 * fluid_area, np.full(n_w, rho0 * spacing * spacing)])
-    h = np.concatenate([np.full(n_f, case.smoothing_length()),
-                        np.full(n_w, case.boundary_smoothing_length())])
+    rho = hydrostatic_density(depth, rho0, g, b, d.gamma)
+    if not d.treatment.evolves_density:
+        rho[n_f:] = rho0  # walls of the other treatments: at the reference density
+    wall_mass = rho0
+    for _ in range(d.dim):
+        wall_mass *= walls_at.spacing  # ρ0·Δx_vp^dim, multiplied in this order
+    m = np.concatenate([rho0 * fluid_area, np.full(n_w, wall_mass)])
+    h = np.concatenate([np.full(n_f, d.h), np.full(n_w, walls_at.h)])
     body = np.concatenate([np.full(n_f, -1, np.int16), *bodies])
     v_slide = np.zeros_like(x)
     if case.tank.lid_velocity != 0.0 and case.tank.roof:
         lid = (kind == WALL) & (body == 0) & (x[:, 1] >= tank.upper[1] - 1e-9)
         v_slide[lid, 0] = case.tank.lid_velocity
-    for index, velocity in enumerate(case.fill_velocities()):
+    for index, velocity in enumerate(fill_velocities(case.fill, boxes, g)):
         if velocity is not None:  # initial fluid velocity relative to the tank
             mine = np.nonzero(fluid_block == index)[0]
             v_slide[mine, 0], v_slide[mine, 1] = velocity(x[mine, 0], x[mine, 1])
@@ -75,119 +80,171 @@ def build_particles(case: Case, tank: Tank) -> Particles:
                      x_tank=x.copy(), pid=np.arange(n_f + n_w, dtype=np.int32), body=body, v_slide=v_slide)
 
 
-@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def _rigid_motion(x, v, wall_acc, x_tank, v_slide, kind, move_fluid, px, py, dx_, dy_, vx_, vy_,
-                  ax_, ay_, theta, omega, alpha):
-    """Place wall particles (and, at t = 0, fluid ones) where the rigid tank puts them.
-    ``wall_acc`` and ``v_slide`` may be empty (not needed / no sliding wall)."""
-    c = math.cos(theta)
-    s = math.sin(theta)
-    slide = v_slide.shape[0] > 0
-    keep_acc = wall_acc.shape[0] > 0
-    for i in prange(x.shape[0]):
-        if kind[i] == FLUID and not move_fluid:
-            continue
-        rx = x_tank[i, 0] - px
-        ry = x_tank[i, 1] - py
-        lx = c * rx - s * ry  # rotated arm, lab frame
-        ly = s * rx + c * ry
-        x[i, 0] = px + dx_ + lx
-        x[i, 1] = py + dy_ + ly
-        ux = vx_ - omega * ly
-        uy = vy_ + omega * lx
-        if slide:
-            ux += c * v_slide[i, 0] - s * v_slide[i, 1]
-            uy += s * v_slide[i, 0] + c * v_slide[i, 1]
-        v[i, 0] = ux
-        v[i, 1] = uy
-        if keep_acc:
-            wall_acc[i, 0] = ax_ - alpha * ly - omega * omega * lx
-            wall_acc[i, 1] = ay_ + alpha * lx - omega * omega * ly
+@dataclass
+class Rates:
+    """The rates of the last evaluation — what the next step starts from — and the fields the
+    evaluation derives with them, per particle (N particles, dim dimensions).
+
+    acc : (N, dim) float64 — acceleration [m/s²], gravity included; zero for walls
+    drho : (N,) float64 — dρ/dt [kg/m³/s]
+    dx_xsph : (N, dim) or (0, dim) float64 — XSPH velocity correction [m/s] (empty: no XSPH)
+    mu_max : (N,) or (0,) float64 — max_j |μ_ij| [m/s] (empty: the step comes from two maxima)
+    c : (N,) float64 — sound speed [m/s]
+    wall_acc : (N, dim) or (0, dim) float64 — the walls' prescribed acceleration [m/s²] (read by
+        the pressure extrapolation only; empty without it)
+    v_visc : (N, dim) or (0, dim) float64 — the velocity the laminar term sees: the no-slip image
+        on extrapolated walls (empty: the particles' own velocity)
+    load : (N, dim) or (0, dim) float64 — the force of the fluid on each wall particle at this
+        evaluation [N/m in 2D] (empty unless the engine was made with ``loads=True``)
+    a_max, cmu_max : float — the pair loop's largest |a| and c + μ over the fluid [m/s², m/s]
+    """
+
+    acc: np.ndarray
+    drho: np.ndarray
+    dx_xsph: np.ndarray
+    mu_max: np.ndarray
+    c: np.ndarray
+    wall_acc: np.ndarray
+    v_visc: np.ndarray
+    load: np.ndarray
+    a_max: float = 0.0
+    cmu_max: float = 0.0
+
+    PER_PARTICLE = ("acc", "drho", "dx_xsph", "mu_max", "c", "wall_acc", "v_visc", "load")
+
+    def arrays(self) -> list[np.ndarray]:
+        return [getattr(self, name) for name in self.PER_PARTICLE]
+
+    def keep(self, indices: np.ndarray) -> None:
+        for name in self.PER_PARTICLE:
+            a = getattr(self, name)
+            if len(a):
+                setattr(self, name, np.ascontiguousarray(a[indices]))
 
 
 class Engine:
-    """Particles + resolved parameters + the rate evaluation of one case."""
+    """Particles + resolved parameters + the rate evaluation of one case (module docstring).
 
-    def __init__(self, case: Case):
+    ``loads``: compute the force of the fluid on every wall particle at every evaluation
+    (``rates.load``; off by default: the force series of ``forces.csv`` is sampled separately)."""
+
+    def __init__(self, case: Case, loads: bool = False):
         self.case = case
-        self.tank = build_tank(case)
-        self.state = build_particles(case, self.tank)
-        self.boundary = BOUNDARIES[case.sph.boundary]
-        self.kernel = KERNELS[case.sph.kernel]
-        sph = case.sph
-        self.rho0 = case.fluid.density
-        self.gamma = case.fluid.gamma
-        self.c0 = case.sound_speed()
-        self.b = tait_b(self.rho0, self.c0, self.gamma)
-        self.gx, self.gy = case.fluid.gravity_vector()
-        self.nu = case.fluid.viscosity if sph.laminar_viscosity else 0.0
-        if self.boundary.force is not None:
-            strength, r0, p1, p2 = self.boundary.force(case)
-        else:
-            strength, r0, p1, p2 = 0.0, 0.0, 0, 0
-        self.wall_strength, self.wall_r0, self.lj_p1, self.lj_p2 = strength, r0, p1, p2
-        self.diffusion = DIFFUSION[sph.density_diffusion.type]
-        self.delta = sph.density_diffusion.delta
-        self.summation = sph.density == "summation"
-        self.extrapolate_walls = case.walls_have_pressure() and not self.boundary.dynamic_density
+        d = self.params = case.derived
+        self.tank = d.tank
+        self.treatment = d.treatment
+        self.kernel = d.kernel
+        self.particles = build_particles(case)
         self.motion = build_motion(case)
-        pivot = case.motion.pivot
-        if pivot == "auto":
-            mid = 0.5 * (self.tank.lower[0] + self.tank.upper[0])
-            pivot = [mid, self.tank.floor_at(mid)]
-        self.pivot = np.asarray(pivot, float)
-        self.kin = Kinematics.rest()
+        self.pivot = np.asarray(d.pivot, float)
+        self.kin = Kinematics.rest(d.dim)
         self.kin_time = 0.0  # time of the last place_walls (self.kin is the motion then)
-
-        n = self.state.n
-        self.acc = np.zeros((n, 2))
-        self.drho = np.zeros(n)
-        # arrays a case may not need are empty (0 bytes per particle; every kernel checks)
-        self.dx_xsph = np.zeros((n, 2) if sph.xsph > 0.0 else (0, 2))
-        self.c = np.zeros(n)
-        # prescribed wall acceleration [m/s²]: read by the wall-pressure extrapolation only
-        self.wall_acc = np.zeros((n, 2) if self.extrapolate_walls else (0, 2))
-        self.no_slip = case.sph.no_slip
-        # velocity the laminar term sees: the no-slip image on walls with extrapolated pressure,
-        # else the velocity itself (an alias, no copy)
-        self.v_visc = np.zeros((n, 2)) if self.extrapolate_walls else self.state.v
-        self._rho_work = np.zeros(n) if self.summation else np.zeros(0)
-        self._pair_work = np.zeros((n, 2))  # the pair loop's per-particle p/ρ² and m/ρ
-        self._uniform_h = bool(np.all(self.state.h == self.state.h[0]))
+        sph = case.sph
+        self.extrapolate_walls = d.pressure_rule == "extrapolated"
+        self.summation = sph.density == "summation"
+        n, dim = self.particles.n, d.dim
+        s = self.particles
+        self._uniform_h = bool(np.all(s.h == s.h[0]))
         # with one h for all, the adaptive step needs only two maxima of the pair loop (see
         # compute_rates); otherwise every particle's μ_max
         self._fold_dt = self._uniform_h and not sph.variable_h and case.time.dt == "auto"
-        self.mu_max = np.zeros(0 if self._fold_dt else n)
-        self._a_max = self._cmu_max = 0.0
+        # arrays a case may not need are empty (0 bytes per particle; every kernel checks)
+        self.rates_now = Rates(
+            acc=np.zeros((n, dim)), drho=np.zeros(n), dx_xsph=np.zeros((n, dim) if sph.xsph > 0.0 else (0, dim)),
+            mu_max=np.zeros(0 if self._fold_dt else n), c=np.zeros(n),
+            wall_acc=np.zeros((n, dim) if self.extrapolate_walls else (0, dim)),
+            v_visc=np.zeros((n, dim) if self.extrapolate_walls else (0, dim)),
+            load=np.zeros((n, dim) if loads else (0, dim)))
+        self._rho_work = np.zeros(n) if self.summation else np.zeros(0)
+        self._pair_work = np.zeros((n, 2))  # the pair loop's per-particle p/ρ² and m/ρ
+        self.constants = PairConstants(
+            kid=d.kernel.kid, support2=d.kernel.support ** 2, symmetrize_max=sph.symmetrization == "max",
+            uniform_h=False if sph.variable_h else self._uniform_h,
+            alpha=sph.artificial_viscosity.alpha, beta=sph.artificial_viscosity.beta, nu=d.nu,
+            eps_xsph=sph.xsph, diffusion=d.diffusion, delta_c0=d.delta * d.sound_speed,
+            rho0_over_b=d.rho0 / d.tait_b, rho0=d.rho0, inv_gamma=1.0 / d.gamma,
+            wall_continuity=d.treatment.evolves_density)
+        self.gravity = tuple(float(g) for g in d.gravity)
         self.grid = self._make_grid()
         self.steps_since_sort = 0
         self.place_walls(0.0, move_fluid=True)
-        s = self.state
         if not np.any(s.v_slide[s.kind == WALL]):
-            s.v_slide = np.zeros((0, 2))  # fluid's initial velocities are in v now; no wall slides
+            s.v_slide = np.zeros((0, dim))  # fluid's initial velocities are in v now; no wall slides
         if not self.motion.moves:
-            s.x_tank = np.zeros((0, 2))  # a tank at rest is placed once: its frame is the lab's
-        if case.sph.sort_interval and case.sph.neighbors == "cell_list":
+            s.x_tank = np.zeros((0, dim))  # a tank at rest is placed once: its frame is the lab's
+        if sph.sort_interval and sph.neighbors == "cell_list":
             # start in cell order: particles are built row by row, the pair loop walks cells
             # column by column
-            self.grid.build(self.state.x)
+            self.grid.build(s.x)
             self.sort_by_cell()
-        update_pressure(self.state.rho, self.state.p, self.c, self.rho0, self.b, self.gamma, self.c0)
+        update_pressure(s.rho, s.p, self.rates_now.c, d.rho0, d.tait_b, d.gamma, d.sound_speed)
 
     # ------------------------------------------------------------------------------------
+    # the integrators' system: rates at a stage, the time step, the last rates
+    def rates(self, t: float, follow=()) -> Rates:
+        """Walls placed at time ``t``, then neighbours, (summation) density, the walls'
+        pressure rule and every rate at the current particles; the arrays in ``follow`` are
+        permuted with the particles when they are re-sorted."""
+        self.place_walls(t)
+        self.evaluate(follow)
+        return self.rates_now
+
+    def last_rates(self) -> Rates:
+        return self.rates_now
+
+    def evaluate(self, follow=()) -> None:
+        """Neighbours, (summation) density, pressure, the walls' pressure rule, then every rate,
+        at the current state (the walls where they are)."""
+        self.ensure_grid()
+        self.rebuild_neighbours(follow)
+        s = self.particles
+        d = self.params
+        r = self.rates_now
+        k = self.constants
+        if self.summation:
+            summation_density(s.x, s.rho, s.m, s.h, s.kind, self.grid, k.kid, self.kernel.support,
+                              k.symmetrize_max, self._rho_work)
+            s.rho, self._rho_work = self._rho_work, s.rho
+        update_pressure(s.rho, s.p, r.c, d.rho0, d.tait_b, d.gamma, d.sound_speed)
+        self.treatment.prepare(s, r.wall_acc, r.v_visc, self.grid, k.kid, self.kernel.support, k.symmetrize_max,
+                               self.gravity, (d.rho0, d.tait_b, d.gamma), self.case.sph.no_slip, self.case.sph)
+        r.a_max, r.cmu_max = compute_rates(s.x, s.v, self.viscous_velocity(), s.rho, s.p, r.c, s.m, s.h, s.kind,
+                                           self.grid, k, self.gravity, d.law, r.acc, r.drho, r.dx_xsph, r.mu_max,
+                                           r.load, self._pair_work)
+
+    def viscous_velocity(self) -> np.ndarray:
+        """The velocity the laminar term sees (walls' no-slip image, or ``v`` itself)."""
+        r = self.rates_now
+        return r.v_visc if len(r.v_visc) else self.particles.v
+
+    def time_step(self) -> float:
+        """Adaptive step (Monaghan 1992): CFL·min(sqrt(h/|a|), h/(c + max μ)), viscous limit."""
+        if self.case.time.dt != "auto":
+            return float(self.case.time.dt)
+        s = self.particles
+        r = self.rates_now
+        if self._fold_dt:  # the same minima, from the pair loop's maxima (exact: see compute_rates)
+            h = float(s.h[0])
+            dt_f = math.sqrt(h / r.a_max) if r.a_max > 0.0 else math.inf
+            dt_cv = h / r.cmu_max if r.cmu_max > 0.0 else math.inf
+            return float(cfl_step(dt_f, dt_cv, h, self.case.time.cfl, self.params.nu))
+        return adaptive_dt(r.acc, s.h, r.c, r.mu_max, s.kind, self.case.time.cfl, self.params.nu)
+
+    # ------------------------------------------------------------------------------------
+    # the tank's pose
     def place_walls(self, t: float, move_fluid: bool = False) -> None:
         """Put wall particles where the tank is at time ``t``: position, velocity and
         acceleration of the rigid motion (plus a sliding lid).  ``move_fluid`` also places the
         fluid, moving rigidly with the tank (the initial state)."""
-        s = self.state
+        s = self.particles
         if not self.motion.moves and not move_fluid:
             return
         k = self.motion.at(t)
         self.kin = k
         self.kin_time = t
-        _rigid_motion(s.x, s.v, self.wall_acc, s.x_tank, s.v_slide, s.kind, move_fluid,
-                      self.pivot[0], self.pivot[1], k.d[0], k.d[1], k.dv[0], k.dv[1], k.da[0],
-                      k.da[1], k.theta, k.omega, k.alpha)
+        place_rigid(s.x, s.v, self.rates_now.wall_acc, s.x_tank, s.v_slide, s.kind, move_fluid,
+                    self.pivot[0], self.pivot[1], k.d[0], k.d[1], k.dv[0], k.dv[1], k.da[0], k.da[1],
+                    k.theta, k.omega, k.alpha)
 
     def frame(self) -> tuple[bool, float, float, float, float, float]:
         """The tank's pose for the Numba passes that work in the tank frame without copying
@@ -210,20 +267,41 @@ class Engine:
             return points
         return transform(points, self.kin, self.pivot)
 
+    # ------------------------------------------------------------------------------------
+    # neighbours
     def support_radius(self) -> float:
-        return self.kernel.support * float(self.state.h.max())
+        return self.kernel.support * float(self.particles.h.max())
 
-    def _make_grid(self, radius: float | None = None) -> CellGrid:
-        size = self.support_radius() if radius is None else radius
-        margin = (self.case.boundary_layers() + 2) * self.case.boundary_spacing() + size
+    def _margin(self, radius: float) -> float:
+        walls = self.params.walls
+        return (walls.layers + 2) * walls.spacing + radius
+
+    def _tank_box(self, k: Kinematics, radius: float, slack: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """The box around the tank where the pose ``k`` puts it, grown by the walls, a support
+        radius and ``slack`` [m]."""
+        margin = self._margin(radius) + slack
         lower = self.tank.lower - margin
         upper = self.tank.upper + margin
-        if self.motion.moves:
+        corners = np.array([[lower[0], lower[1]], [upper[0], lower[1]], [upper[0], upper[1]], [lower[0], upper[1]]])
+        pts = transform(corners, k, self.pivot)
+        return pts.min(axis=0), pts.max(axis=0)
+
+    def _make_grid(self, radius: float | None = None) -> CellGrid:
+        """A grid over the box the tank sweeps during the run when its motion is known in
+        advance (sampled every 5 ms), else over the tank where it is now with a slack of a
+        quarter of its size on every side (it then follows the tank, :meth:`ensure_grid`)."""
+        size = self.support_radius() if radius is None else radius
+        margin = self._margin(size)
+        lower = self.tank.lower - margin
+        upper = self.tank.upper + margin
+        if self.motion.moves and self.motion.known_in_advance:
             lower, upper = self._motion_envelope(lower, upper)
+        elif self.motion.moves:
+            lower, upper = self._tank_box(self.kin, size, slack=0.25 * float(np.max(self.tank.upper - self.tank.lower)))
         if not self.tank.roof:
             upper = upper + np.array([0.0, 0.5 * (self.tank.upper[1] - self.tank.lower[1])])
         single = self.case.sph.neighbors == "all_pairs"
-        return CellGrid.covering(lower, upper, size, self.state.n, single_cell=single)
+        return CellGrid.covering(lower, upper, size, self.particles.n, single_cell=single)
 
     def _motion_envelope(self, lower, upper):
         """Box covering the tank box at every time of the run (sampled every 5 ms)."""
@@ -236,131 +314,139 @@ class Engine:
             hi = np.maximum(hi, pts.max(axis=0))
         return lo, hi
 
-    def rebuild_neighbours(self) -> None:
-        """Bin particles into cells; every ``sort_interval`` calls also re-sort them by cell."""
+    def ensure_grid(self) -> bool:
+        """Rebuild the grid where the tank has left it (a motion not known in advance: the
+        grid was sized for the tank where it was).  True when it was rebuilt.  The particles
+        keep their order: the rebuilt grid bins them anew."""
+        if not self.motion.moves or self.motion.known_in_advance:
+            return False
+        lower, upper = self._tank_box(self.kin, self.support_radius())
+        if not self.tank.roof:
+            upper = upper + np.array([0.0, 0.5 * (self.tank.upper[1] - self.tank.lower[1])])
+        if self.grid.covers(lower, upper):
+            return False
+        self.grid = self._make_grid(radius=self.grid.size * self.grid.reach)
+        return True
+
+    def rebuild_neighbours(self, follow=()) -> None:
+        """Bin particles into cells; every ``sort_interval`` calls also re-sort them by cell
+        (with the arrays in ``follow``)."""
         if self.case.sph.variable_h and self.support_radius() > self.grid.size * self.grid.reach:
             self.grid = self._make_grid()
-        self.grid.build(self.state.x)
+        self.grid.build(self.particles.x)
         interval = self.case.sph.sort_interval
         if interval and self.case.sph.neighbors == "cell_list":
             self.steps_since_sort += 1
             if self.steps_since_sort >= interval:
                 self.steps_since_sort = 0
-                self.sort_by_cell()
+                self.sort_by_cell(follow)
 
-    # per-particle work arrays of the engine that follow a re-sort or a removal
-    PER_PARTICLE = ("acc", "drho", "dx_xsph", "mu_max", "wall_acc", "c")
+    def per_particle_arrays(self, follow=()) -> list[np.ndarray]:
+        """Every per-particle array that follows a re-sort, each once (an array may appear
+        under two names, e.g. a constant h kept as the leap-frog's h^(n−½))."""
+        out: list[np.ndarray] = []
+        for a in [*self.particles.arrays(), *self.rates_now.arrays(), *follow]:
+            if not any(a is b for b in out):
+                out.append(a)
+        return out
 
-    def _per_particle(self) -> list[np.ndarray]:
-        arrays = self.state.arrays() + [getattr(self, name) for name in self.PER_PARTICLE]
-        if self.extrapolate_walls:
-            arrays.append(self.v_visc)
-        if self.integrator is not None:
-            # h_half is h itself when h is constant: permute it once
-            arrays += [a for a in self.extra_arrays() if not any(a is b for b in arrays)]
-        return arrays
-
-    def sort_by_cell(self) -> None:
-        """Permute all per-particle arrays into cell order (memory locality in the pair loop),
-        in place: no array is copied (see :func:`~sloshsph.state.permute_in_place`)."""
-        permute_in_place(self._per_particle(), self.grid.order)
-        self.grid.build(self.state.x)
-
-    # the integrator's own per-particle arrays (names in ``integrator.per_particle``) follow
-    # every re-sort
-    integrator = None
-
-    def extra_arrays(self) -> list[np.ndarray]:
-        return [getattr(self.integrator, name) for name in self.integrator.per_particle] if self.integrator else []
-
-    def set_extra_arrays(self, arrays: list[np.ndarray]) -> None:
-        if self.integrator:
-            for name, array in zip(self.integrator.per_particle, arrays):
-                setattr(self.integrator, name, array)
+    def sort_by_cell(self, follow=()) -> None:
+        """Permute all per-particle arrays (and those in ``follow``) into cell order (memory
+        locality in the pair loop), in place: no array is copied (see
+        :func:`~sloshsph.state.permute_in_place`)."""
+        permute_in_place(self.per_particle_arrays(follow), self.grid.order)
+        self.grid.build(self.particles.x)
 
     # ------------------------------------------------------------------------------------
-    def evaluate(self) -> None:
-        """Neighbours, (summation) density, pressure, then every rate, at the current state."""
-        self.rebuild_neighbours()
-        s = self.state
-        sym_max = self.case.sph.symmetrization == "max"
-        if self.summation:
-            summation_density(s.x, s.rho, s.m, s.h, s.kind, *self.grid.arrays(),
-                              self.kernel.kid, self.kernel.support, sym_max, self._rho_work)
-            s.rho, self._rho_work = self._rho_work, s.rho
-        update_pressure(s.rho, s.p, self.c, self.rho0, self.b, self.gamma, self.c0)
-        if self.extrapolate_walls:
-            extrapolate_wall_pressure(s.x, s.v, s.rho, s.p, s.h, s.kind, self.wall_acc, self.v_visc,
-                                      self.no_slip, *self.grid.arrays(), self.kernel.kid, self.kernel.support,
-                                      sym_max, self.gx, self.gy, self.rho0, self.b, self.gamma)
-        sph = self.case.sph
-        if not self.extrapolate_walls:
-            self.v_visc = s.v
-        maxima = compute_rates(s.x, s.v, self.v_visc, s.rho, s.p, self.c, s.m, s.h, s.kind, *self.grid.arrays(),
-                      self.kernel.kid, self.kernel.support, sym_max,
-                      sph.artificial_viscosity.alpha, sph.artificial_viscosity.beta, self.nu,
-                      sph.xsph, self.diffusion, self.delta, self.c0, self.rho0, self.b, self.gamma,
-                      self.gx, self.gy, self.boundary.mode, self.wall_strength, self.wall_r0,
-                      self.lj_p1, self.lj_p2, self.acc, self.drho, self.dx_xsph, self.mu_max,
-                      work=self._pair_work, uniform_h=False if sph.variable_h else self._uniform_h)
-        self._a_max, self._cmu_max = maxima
-
-    def time_step(self) -> float:
-        """Adaptive step (Monaghan 1992): CFL·min(sqrt(h/|a|), h/(c + max μ)), viscous limit."""
-        if self.case.time.dt != "auto":
-            return float(self.case.time.dt)
-        s = self.state
-        if self._fold_dt:  # the same minima, from the pair loop's maxima (exact: see compute_rates)
-            h = float(s.h[0])
-            dt_f = math.sqrt(h / self._a_max) if self._a_max > 0.0 else math.inf
-            dt_cv = h / self._cmu_max if self._cmu_max > 0.0 else math.inf
-            return float(cfl_step(dt_f, dt_cv, h, self.case.time.cfl, self.nu))
-        return adaptive_dt(self.acc, s.h, self.c, self.mu_max, s.kind, self.case.time.cfl, self.nu)
-
+    # health, the box, removal
     def check_health(self) -> str | None:
         """A diagnosis (one sentence) when the state has blown up, else None."""
-        s = self.state
-        code, index = health(s.x, s.rho, s.kind, self.rho0, self.case.output.max_density_ratio)
+        s = self.particles
+        ratio = self.case.output.max_density_ratio
+        code, index = health(s.x, s.rho, s.kind, self.params.rho0, ratio)
         if code == 0:
             return None
-        where = (f"fluid particle {int(s.pid[index])} at ({s.x[index, 0]:.4g}, {s.x[index, 1]:.4g}) m, "
-                 f"density {s.rho[index]:.5g} kg/m³")
+        at = ", ".join(f"{v:.4g}" for v in s.x[index])
+        where = f"fluid particle {int(s.pid[index])} at ({at}) m, density {s.rho[index]:.5g} kg/m³"
         if code == 1:
             return f"non-finite position or density ({where})"
-        return (f"density left [ρ0/{self.case.output.max_density_ratio:g}, "
-                f"ρ0·{self.case.output.max_density_ratio:g}] ({where})")
+        return f"density left [ρ0/{ratio:g}, ρ0·{ratio:g}] ({where})"
 
-    def box(self) -> tuple[float, float, float, float]:
-        """The simulation box (x0, x1, y0, y1) [m]: the neighbour grid, which covers the tank
-        at every time of the motion.  A particle outside it has no neighbours any more."""
-        g = self.grid
-        return g.x0, g.x0 + g.ncx * g.size, g.y0, g.y0 + g.ncy * g.size
+    def box(self) -> tuple[np.ndarray, np.ndarray]:
+        """The simulation box (lower, upper corners) [m]: the neighbour grid, which covers the
+        tank at every time of the motion.  A particle outside it has no neighbours any more."""
+        return self.grid.lower, self.grid.upper
 
     def escaped(self) -> np.ndarray:
         """Indices of the fluid particles outside :meth:`box` (for an open tank: below or
         beside it; spray thrown above an open tank falls back, and meanwhile the binning puts
         it in the top row of cells, which loses it no neighbour)."""
-        x0, x1, y0, y1 = self.box()
+        lower, upper = self.box()
         if not self.tank.roof:
-            y1 = np.inf
-        s = self.state
-        return np.nonzero(outside_box(s.x, s.kind, x0, x1, y0, y1))[0]
+            upper = upper.copy()
+            upper[-1] = np.inf
+        s = self.particles
+        return np.nonzero(outside_box(s.x, s.kind, tuple(lower), tuple(upper)))[0]
 
-    def remove_particles(self, indices: np.ndarray) -> None:
-        """Take the particles ``indices`` out of the simulation (every per-particle array)."""
-        keep = np.setdiff1d(np.arange(self.state.n), indices)
-        self.state.keep(keep)
-        self.set_extra_arrays([np.ascontiguousarray(a[keep]) for a in self.extra_arrays()])
-        for name in (*self.PER_PARTICLE, "_pair_work"):
-            a = getattr(self, name)
-            if len(a):
-                setattr(self, name, np.ascontiguousarray(a[keep]))
+    def remove_particles(self, indices: np.ndarray, states=()) -> None:
+        """Take the particles ``indices`` out of the simulation: every per-particle array, and
+        those of the integrator states in ``states``."""
+        s = self.particles
+        keep = np.setdiff1d(np.arange(s.n), indices)
+        for state in states:
+            state.keep(keep, s)
+        s.keep(keep)
+        self.rates_now.keep(keep)
+        self._pair_work = np.ascontiguousarray(self._pair_work[keep])
         if self.summation:
-            self._rho_work = np.zeros(self.state.n)
-        self.v_visc = np.ascontiguousarray(self.v_visc[keep]) if self.extrapolate_walls else self.state.v
-        if self.integrator is not None and not getattr(self.integrator, "variable_h", True):
-            self.integrator.h_half = self.state.h  # an alias of h when h is constant
-        self.grid.build(self.state.x)
+            self._rho_work = np.zeros(s.n)
+        for state in states:
+            state.relink(s)
+        self.grid.build(s.x)
+
+    def adopt(self, particles: Particles, rates: Rates, steps_since_sort: int, kin_time: float,
+              grid_radius: float) -> None:
+        """Take over a stored state (a checkpoint's): particles and rates in their stored
+        order, the sort counter, the pose at ``kin_time`` and a grid of ``grid_radius``."""
+        self.particles = particles
+        self.rates_now = rates
+        n = particles.n
+        self._pair_work = np.zeros((n, 2))
+        if self.summation:
+            self._rho_work = np.zeros(n)
+        self.steps_since_sort = int(steps_since_sort)
+        self.kin_time = float(kin_time)
+        if self.motion.moves:
+            self.kin = self.motion.at(self.kin_time)
+        if abs(grid_radius - self.grid.size * self.grid.reach) > 1e-12 * grid_radius:
+            self.grid = self._make_grid(radius=grid_radius / self.grid.reach)
+        self.grid.build(particles.x)
+
+    # ------------------------------------------------------------------------------------
+    # loads on the bodies
+    def wall_loads(self, out: np.ndarray) -> np.ndarray:
+        """The force of the fluid on each wall particle at the current state [N/m in 2D] into
+        ``out`` (N, dim): the force series of ``forces.csv``."""
+        s = self.particles
+        r = self.rates_now
+        wall_loads(s.x, s.v, self.viscous_velocity(), s.rho, s.p, r.c, s.m, s.h, s.kind, self.grid, self.constants,
+                   self.params.law, out)
+        return out
+
+    def body_loads(self, load: np.ndarray) -> np.ndarray:
+        """Per body (0 the tank, k + 1 baffle k): force Fx, Fy [N/m] and moment Mz [N·m/m] about
+        the motion pivot (where it is now) of the per-wall-particle forces ``load``; shape
+        (bodies, 3)."""
+        s = self.particles
+        count = 1 + len(self.case.baffle)
+        pivot = self.to_lab_frame(self.pivot[None, :])[0]
+        arm = s.x - pivot
+        moment = arm[:, 0] * load[:, 1] - arm[:, 1] * load[:, 0]
+        body = np.where(s.kind == FLUID, count, s.body).astype(np.int64)
+        fx = np.bincount(body, load[:, 0], count + 1)
+        fy = np.bincount(body, load[:, 1], count + 1)
+        mz = np.bincount(body, moment, count + 1)
+        return np.column_stack([fx, fy, mz])[:count]
 
 
 @njit(cache=True, error_model="numpy", fastmath=False, parallel=True)
@@ -372,7 +458,10 @@ def adaptive_dt(acc, h, c, mu_max, kind, cfl, nu):
     for i in prange(n):
         if kind[i] != FLUID:
             continue
-        a = math.sqrt(acc[i, 0] ** 2 + acc[i, 1] ** 2)
+        a2 = 0.0
+        for d in range(acc.shape[1]):
+            a2 += acc[i, d] ** 2
+        a = math.sqrt(a2)
         if a > 0.0:
             dt_f = min(dt_f, math.sqrt(h[i] / a))
         dt_cv = min(dt_cv, h[i] / (c[i] + mu_max[i]))
@@ -397,7 +486,10 @@ def health(x, rho, kind, rho0, ratio):
     for i in range(rho.size):
         if kind[i] != FLUID:
             continue
-        if not (math.isfinite(x[i, 0]) and math.isfinite(x[i, 1]) and math.isfinite(rho[i])):
+        finite = math.isfinite(rho[i])
+        for d in range(x.shape[1]):
+            finite = finite and math.isfinite(x[i, d])
+        if not finite:
             return 1, i
         if rho[i] > rho0 * ratio or rho[i] < rho0 / ratio:
             return 2, i
@@ -405,10 +497,13 @@ def health(x, rho, kind, rho0, ratio):
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
-def outside_box(x, kind, x0, x1, y0, y1):
-    """Mask of fluid particles outside [x0, x1] × [y0, y1] (or not finite)."""
+def outside_box(x, kind, lower, upper):
+    """Mask of fluid particles outside the box ``lower``–``upper`` (tuples; or not finite)."""
     out = np.zeros(x.shape[0], np.bool_)
     for i in prange(x.shape[0]):
         if kind[i] == FLUID:
-            out[i] = not (x0 <= x[i, 0] <= x1 and y0 <= x[i, 1] <= y1)
+            inside = True
+            for d in range(x.shape[1]):
+                inside = inside and lower[d] <= x[i, d] <= upper[d]
+            out[i] = not inside
     return out

@@ -16,7 +16,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .motion import tank_frame_point
+from .errors import GeometryError
+from .frames import tank_frame_point
 
 
 @dataclass
@@ -125,10 +126,6 @@ class Tank:
         return np.array([-tangent[1], tangent[0]])  # left of a counter-clockwise edge = inside
 
 
-class GeometryError(ValueError):
-    """Impossible geometry; the message starts with the key (relative to its section)."""
-
-
 def rectangle_tank(width: float, height: float, roof: bool) -> Tank:
     verts = np.array([[0.0, 0.0], [width, 0.0], [width, height], [0.0, height]])
     return Tank(verts, roof)
@@ -167,8 +164,67 @@ TANK_SHAPES = {
 }
 
 
-def build_tank(case) -> Tank:
-    return TANK_SHAPES[case.tank.shape](case.tank)
+def build_tank(tank_options) -> Tank:
+    """The tank of a case's ``[tank]`` options."""
+    return TANK_SHAPES[tank_options.shape](tank_options)
+
+
+# ------------------------------------------------------------------------------------------
+# the fluid: fill blocks
+# ------------------------------------------------------------------------------------------
+def fill_boxes(tank: Tank, fill) -> list[tuple[float, float, float, float]]:
+    """Fluid blocks (the ``[[fill]]`` options) as (x0, x1, y0, y1) in the tank frame [m]; a
+    ``depth`` block spans the tank's width from its lowest point (clipped to the outline when
+    particles are made), up to the crest of an initial wave."""
+    boxes = []
+    for block in fill:
+        if block.depth is not None:
+            (lx, ly), (ux, _) = tank.lower, tank.upper
+            top = ly + block.depth + (abs(block.wave_amplitude) if block.wave_start == "elevation" else 0.0)
+            boxes.append((float(lx), float(ux), float(ly), float(top)))
+        else:
+            boxes.append((float(block.x[0]), float(block.x[1]), float(block.y[0]), float(block.y[1])))
+    return boxes
+
+
+def fill_surfaces(fill, boxes) -> list:
+    """Per fill block, the initial free surface y(x) of a wavy depth layer, else None."""
+    out = []
+    for block, (x0, x1, y0, _) in zip(fill, boxes):
+        if block.depth is not None and block.wave_amplitude and block.wave_start == "elevation":
+            a, n, depth, length = block.wave_amplitude, block.wave_mode, block.depth, x1 - x0
+            out.append(lambda x, a=a, n=n, d=depth, x0=x0, L=length, y0=y0:
+                       y0 + d + a * np.cos(n * math.pi * (x - x0) / L))
+        else:
+            out.append(None)
+    return out
+
+
+def fill_velocities(fill, boxes, g: float) -> list:
+    """Per fill block, a function (x, y) → (u, v) of the initial velocity, else None.
+
+    Linear mode n of a rectangular tank (Faltinsen & Timokha 2009) at the instant the
+    surface is flat: φ = B·cos(k x')·cosh(k y')/cosh(k h)·cos(ωt), B = g·a/ω, with x', y'
+    measured from the block's lower-left corner.
+    """
+    out = []
+    for block, (x0, x1, y0, _) in zip(fill, boxes):
+        if block.depth is not None and block.wave_amplitude and block.wave_start == "velocity":
+            depth, length = block.depth, x1 - x0
+            k = block.wave_mode * math.pi / length
+            omega = math.sqrt(g * k * math.tanh(k * depth))
+            big_b = g * block.wave_amplitude / omega
+
+            def velocity(x, y, k=k, b=big_b, d=depth, x0=x0, y0=y0):
+                xs, ys = x - x0, y - y0
+                u = -b * k * np.sin(k * xs) * np.cosh(k * ys) / np.cosh(k * d)
+                v = b * k * np.cos(k * xs) * np.sinh(k * ys) / np.cosh(k * d)
+                return u, v
+
+            out.append(velocity)
+        else:
+            out.append(None)
+    return out
 
 
 # ------------------------------------------------------------------------------------------

@@ -1,6 +1,22 @@
-"""Time integrators.  Each advances an :class:`~sloshsph.engine.Engine` by one step.
+"""Time integrators as ``init``/``step`` over a documented state (the JAX-MD shape).
 
-Leap-frog (Liu & Liu 2003, §4.5; one rate evaluation per step)::
+An integrator never holds the engine.  ``init(particles)`` returns its state (a dataclass
+whose docstring lists every field with its shape); ``step(state, particles, system, t)``
+advances the particles by one step and returns Δt, calling the rate evaluation through
+``system`` — anything with
+
+* ``system.rates(t, follow) -> rates``: walls placed at time t, every rate evaluated at the
+  current particles (``rates.acc`` (N, dim), ``rates.drho`` (N,), ``rates.dx_xsph`` (N, dim) or
+  empty); the arrays in ``follow`` (the state's per-particle fields) are permuted with the
+  particles when the evaluation re-sorts them;
+* ``system.time_step() -> float``: the step allowed by the last evaluation;
+* ``system.last_rates()``: the rates of the last evaluation (the leap-frog's predictor starts
+  from them).
+
+``step(..., dt=0.0)`` is a step that changes nothing (every update adds 0): the warm-up that
+compiles an integrator's kernels.
+
+Leap-frog (Liu & Liu 2003, §4.5; one rate evaluation per step), sub-steps::
 
     predict   v^n = v^(n−½) + ½Δt_(n−1)·a^(n−1),   ρ^n likewise       (skipped at n = 0)
     evaluate  a^n, (dρ/dt)^n at (x^n, v^n, ρ^n);  Δt_n from them
@@ -8,7 +24,7 @@ Leap-frog (Liu & Liu 2003, §4.5; one rate evaluation per step)::
     drift     x^(n+1) = x^n + Δt_n·(v^(n+½) + δx_XSPH)
 
 Symplectic predictor–corrector (position Verlet in the form DualSPHysics uses; two rate
-evaluations per step)::
+evaluations per step), sub-steps::
 
     evaluate  a^n at (x^n, v^n, ρ^n);  Δt from them
     predict   x^(n+½) = x^n + ½Δt·(v^n + δx_XSPH),  v^(n+½) = v^n + ½Δt·a^n,  ρ^(n+½) = ρ^n + ½Δt·ρ̇^n
@@ -16,60 +32,74 @@ evaluations per step)::
     correct   v^(n+1) = v^n + Δt·a^(n+½),   ρ^(n+1) = ρ^n·(2 − ε)/(2 + ε),  ε = −(ρ̇/ρ)^(n+½)·Δt,
               x^(n+1) = x^(n+½) + ½Δt·(v^(n+1) + δx_XSPH)
 
-Only fluid particles move under the rates; wall particles are placed by the engine at each
-stage time.  Dynamic walls integrate their density and keep it ≥ ρ0.  With variable h,
-``dh/dt = −h/(2ρ)·dρ/dt`` (Liu & Liu 2003) is integrated with the density.
+Only fluid particles move under the rates; wall particles are placed by the rate evaluation
+at each stage time.  Walls whose treatment integrates their density (``evolve_walls``) do so
+here, kept ≥ ``density_floor``.  With variable h, ``dh/dt = −h/(d·ρ)·dρ/dt`` (Liu & Liu 2003)
+is integrated with the density.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, fields
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit, prange
 
-from .state import FLUID
+from .state import FLUID, space
+from .vectors import row, set_row, vadd, vscale
 
 
+class IntegratorOptions(NamedTuple):
+    """What an integrator needs to know of the case: ``evolve_walls`` (wall particles integrate
+    their density), ``density_floor`` [kg/m³] (their clamp), ``variable_h``."""
+
+    evolve_walls: bool
+    density_floor: float
+    variable_h: bool
+
+
+# --------------------------------------------------------------------------------------------
+# kernels (every one over the particles, writing only particle i)
+# --------------------------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def _advance_density(rho, rho_from, drho, h, h_from, dt, kind, dynamic_walls, rho0, variable_h):
-    """ρ = ρ_from + dt·ρ̇ (fluid, and dynamic walls clamped ≥ ρ0); h likewise if variable."""
+def _advance_density(rho, rho_from, drho, h, h_from, dt, kind, evolve_walls, floor, variable_h):
+    """ρ = ρ_from + dt·ρ̇ (fluid, and walls that integrate their density, clamped ≥ floor);
+    h likewise if variable."""
     for i in prange(rho.size):
         if kind[i] == FLUID:
             rho[i] = rho_from[i] + dt * drho[i]
             if variable_h:
                 h[i] = h_from[i] * (1.0 - dt * drho[i] / (2.0 * rho_from[i]))
-        elif dynamic_walls:
-            rho[i] = max(rho_from[i] + dt * drho[i], rho0)
+        elif evolve_walls:
+            rho[i] = max(rho_from[i] + dt * drho[i], floor)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def _kick(v, v_from, acc, dt, kind):
+def _kick(v, v_from, acc, dt, kind, like):
     """v = v_from + dt·a for fluid particles."""
     for i in prange(v.shape[0]):
         if kind[i] == FLUID:
-            v[i, 0] = v_from[i, 0] + dt * acc[i, 0]
-            v[i, 1] = v_from[i, 1] + dt * acc[i, 1]
+            set_row(v, i, vadd(row(v_from, i, like), vscale(dt, row(acc, i, like))))
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def _drift(x, x_from, v, dx_xsph, dt, kind):
+def _drift(x, x_from, v, dx_xsph, dt, kind, like):
     """x = x_from + dt·(v + δx_XSPH) for fluid particles (``dx_xsph`` empty: no XSPH)."""
     xsph = dx_xsph.shape[0] > 0
     for i in prange(x.shape[0]):
         if kind[i] == FLUID:
-            ux = v[i, 0]
-            uy = v[i, 1]
+            u = row(v, i, like)
             if xsph:
-                ux += dx_xsph[i, 0]
-                uy += dx_xsph[i, 1]
-            x[i, 0] = x_from[i, 0] + dt * ux
-            x[i, 1] = x_from[i, 1] + dt * uy
+                u = vadd(u, row(dx_xsph, i, like))
+            set_row(x, i, vadd(row(x_from, i, like), vscale(dt, u)))
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def _symplectic_density(rho, rho_from, drho, h, h_from, dt, kind, dynamic_walls, rho0, variable_h):
+def _symplectic_density(rho, rho_from, drho, h, h_from, dt, kind, evolve_walls, floor, variable_h):
     """ρ^(n+1) = ρ^n(2 − ε)/(2 + ε), ε = −(ρ̇/ρ)^(n+½)Δt (DualSPHysics' symplectic update)."""
     for i in prange(rho.size):
-        if kind[i] == FLUID or dynamic_walls:
+        if kind[i] == FLUID or evolve_walls:
             eps = -drho[i] / rho[i] * dt
             new = rho_from[i] * (2.0 - eps) / (2.0 + eps)
             if kind[i] == FLUID:
@@ -77,22 +107,21 @@ def _symplectic_density(rho, rho_from, drho, h, h_from, dt, kind, dynamic_walls,
                     h[i] = h_from[i] * (new / rho_from[i]) ** -0.5
                 rho[i] = new
             else:
-                rho[i] = max(new, rho0)
+                rho[i] = max(new, floor)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def _leapfrog_predict(v, rho, h, v_half, rho_half, h_half, acc, drho, half, kind, dynamic_walls,
-                      rho0, variable_h):
+def _leapfrog_predict(v, rho, h, v_half, rho_half, h_half, acc, drho, half, kind, evolve_walls,
+                      floor, variable_h, like):
     """Keep the half-step values (v, ρ, h → *_half) and predict those at t^n from them:
     v = v_half + half·a, ρ likewise — one pass over the particles instead of five."""
     for i in prange(rho.size):
-        vx, vy, r = v[i, 0], v[i, 1], rho[i]
-        v_half[i, 0] = vx
-        v_half[i, 1] = vy
+        v_i = row(v, i, like)
+        r = rho[i]
+        set_row(v_half, i, v_i)
         rho_half[i] = r
         if kind[i] == FLUID:
-            v[i, 0] = vx + half * acc[i, 0]
-            v[i, 1] = vy + half * acc[i, 1]
+            set_row(v, i, vadd(v_i, vscale(half, row(acc, i, like))))
             rho[i] = r + half * drho[i]
             if variable_h:
                 h_half[i] = h[i]
@@ -100,113 +129,192 @@ def _leapfrog_predict(v, rho, h, v_half, rho_half, h_half, acc, drho, half, kind
         else:
             if variable_h:
                 h_half[i] = h[i]
-            if dynamic_walls:
-                rho[i] = max(r + half * drho[i], rho0)
+            if evolve_walls:
+                rho[i] = max(r + half * drho[i], floor)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def _leapfrog_finish(x, v, rho, h, v_from, rho_from, h_from, acc, drho, dx_xsph, kick, dt, kind,
-                     dynamic_walls, rho0, variable_h):
+                     evolve_walls, floor, variable_h, like):
     """Kick and drift in one pass: v = v_from + kick·a, ρ = ρ_from + kick·ρ̇ (h likewise),
-    x += dt·(v + δx_XSPH) for fluid; dynamic walls' density clamped ≥ ρ0.  ``*_from`` may be
-    the arrays being updated (first step): each element is read before it is written.
-    ``dx_xsph`` empty: no XSPH."""
+    x += dt·(v + δx_XSPH) for fluid; walls that integrate their density clamped ≥ floor.
+    ``*_from`` may be the arrays being updated (first step): each element is read before it
+    is written.  ``dx_xsph`` empty: no XSPH."""
     xsph = dx_xsph.shape[0] > 0
     for i in prange(rho.size):
         if kind[i] == FLUID:
             r = rho_from[i]
-            vx = v_from[i, 0] + kick * acc[i, 0]
-            vy = v_from[i, 1] + kick * acc[i, 1]
-            v[i, 0] = vx
-            v[i, 1] = vy
+            u = vadd(row(v_from, i, like), vscale(kick, row(acc, i, like)))
+            set_row(v, i, u)
             if variable_h:
                 h[i] = h_from[i] * (1.0 - kick * drho[i] / (2.0 * r))
             rho[i] = r + kick * drho[i]
             if xsph:
-                vx += dx_xsph[i, 0]
-                vy += dx_xsph[i, 1]
-            x[i, 0] += dt * vx
-            x[i, 1] += dt * vy
-        elif dynamic_walls:
-            rho[i] = max(rho_from[i] + kick * drho[i], rho0)
+                u = vadd(u, row(dx_xsph, i, like))
+            set_row(x, i, vadd(row(x, i, like), vscale(dt, u)))
+        elif evolve_walls:
+            rho[i] = max(rho_from[i] + kick * drho[i], floor)
+
+
+# --------------------------------------------------------------------------------------------
+class IntegratorState:
+    """Base of the integrators' states: the per-particle fields (first axis N) that follow
+    the particles when they are re-sorted or removed, and the scalars; a checkpoint stores
+    both by name."""
+
+    PER_PARTICLE: tuple[str, ...] = ()
+    SCALARS: tuple[str, ...] = ()
+
+    def per_particle(self, particles) -> list[np.ndarray]:
+        """The per-particle arrays, each once (a field that is an alias of a particle array,
+        such as ``h_half`` when h is constant, is left out: it moves with the particles)."""
+        own = particles.arrays()
+        return [a for a in (getattr(self, name) for name in self.PER_PARTICLE)
+                if len(a) and not any(a is b for b in own)]
+
+    def keep(self, indices: np.ndarray, particles) -> None:
+        """Keep only the particles ``indices`` (call before the particles themselves keep
+        them: aliases of particle arrays are re-pointed afterwards by :meth:`relink`)."""
+        own = particles.arrays()
+        for name in self.PER_PARTICLE:
+            a = getattr(self, name)
+            if len(a) and not any(a is b for b in own):
+                setattr(self, name, np.ascontiguousarray(a[indices]))
+
+    def relink(self, particles) -> None:
+        """Point the fields that alias particle arrays at the particles' current arrays."""
+
+
+@dataclass
+class LeapfrogState(IntegratorState):
+    """The leap-frog's state between steps.
+
+    v_half : (N, dim) float64 — v^(n−½) [m/s] (after a step the particles hold it in ``v``)
+    rho_half : (N,) float64 — ρ^(n−½) [kg/m³]
+    h_half : (N,) float64 — h^(n−½) [m]; with constant h the particles' ``h`` itself
+    dt_prev : float — the last step [s]
+    started : bool — a first step has been taken (the predict sub-step is skipped before)
+    variable_h : bool — whether ``h_half`` is its own array
+    """
+
+    v_half: np.ndarray
+    rho_half: np.ndarray
+    h_half: np.ndarray
+    dt_prev: float = 0.0
+    started: bool = False
+    variable_h: bool = False
+
+    PER_PARTICLE = ("v_half", "rho_half", "h_half")
+    SCALARS = ("dt_prev", "started")
+
+    def relink(self, particles) -> None:
+        if not self.variable_h:
+            self.h_half = particles.h
+
+
+@dataclass
+class SymplecticState(IntegratorState):
+    """The symplectic scheme's state: the values at t^n that the corrector starts from.
+
+    x_n : (N, dim) float64 [m];  v_n : (N, dim) float64 [m/s];  rho_n : (N,) float64 [kg/m³];
+    h_n : (N,) float64 [m]
+    """
+
+    x_n: np.ndarray
+    v_n: np.ndarray
+    rho_n: np.ndarray
+    h_n: np.ndarray
+
+    PER_PARTICLE = ("x_n", "v_n", "rho_n", "h_n")
 
 
 class Leapfrog:
     """Leap-frog of Liu & Liu (2003); see the module docstring."""
 
-    def __init__(self, engine):
-        self.engine = engine
-        n = engine.state.n
-        self.v_half = np.zeros((n, 2))
-        self.rho_half = np.zeros(n)
-        # h at the half step only when h varies (otherwise h itself, never written)
-        self.variable_h = engine.case.sph.variable_h
-        self.per_particle = ("v_half", "rho_half", "h_half") if self.variable_h else ("v_half", "rho_half")
-        self.h_half = np.zeros(n) if self.variable_h else engine.state.h
-        self.dt_prev = 0.0
-        self.started = False
-        engine.integrator = self
+    name = "leapfrog"
+    State = LeapfrogState
 
-    def step(self, t: float) -> float:
-        e = self.engine
-        s = e.state
-        dyn, rho0, var_h = e.boundary.dynamic_density, e.rho0, e.case.sph.variable_h
-        if self.started:
-            # s.v, s.rho hold the half-step values: keep them, predict the values at t^n
-            _leapfrog_predict(s.v, s.rho, s.h, self.v_half, self.rho_half, self.h_half, e.acc, e.drho,
-                              0.5 * self.dt_prev, s.kind, dyn, rho0, var_h)
-        e.place_walls(t)
-        e.evaluate()
-        s = e.state  # evaluate may have re-sorted the arrays
-        dt = e.time_step()
-        if self.started:
-            kick = 0.5 * (self.dt_prev + dt)
-            v_from, rho_from, h_from = self.v_half, self.rho_half, self.h_half
+    def __init__(self, options: IntegratorOptions):
+        self.options = options
+
+    def init(self, particles) -> LeapfrogState:
+        n, dim = particles.x.shape
+        variable = self.options.variable_h
+        return LeapfrogState(np.zeros((n, dim)), np.zeros(n), np.zeros(n) if variable else particles.h,
+                             variable_h=variable)
+
+    def step(self, state: LeapfrogState, particles, system, t: float, dt: float | None = None) -> float:
+        o = self.options
+        s = particles
+        like = space(s.dim)
+        if state.started:
+            # predict: s.v, s.rho hold the half-step values: keep them, predict the values at t^n
+            last = system.last_rates()
+            _leapfrog_predict(s.v, s.rho, s.h, state.v_half, state.rho_half, state.h_half, last.acc, last.drho,
+                              0.5 * state.dt_prev, s.kind, o.evolve_walls, o.density_floor, o.variable_h, like)
+        # evaluate
+        rates = system.rates(t, state.per_particle(s))
+        if dt is None:
+            dt = system.time_step()
+        # kick and drift
+        if state.started:
+            kick = 0.5 * (state.dt_prev + dt)
+            v_from, rho_from, h_from = state.v_half, state.rho_half, state.h_half
         else:
             kick = 0.5 * dt
             v_from, rho_from, h_from = s.v, s.rho, s.h
-        _leapfrog_finish(s.x, s.v, s.rho, s.h, v_from, rho_from, h_from, e.acc, e.drho, e.dx_xsph,
-                         kick, dt, s.kind, dyn, rho0, var_h)
-        self.dt_prev = dt
-        self.started = True
+        _leapfrog_finish(s.x, s.v, s.rho, s.h, v_from, rho_from, h_from, rates.acc, rates.drho, rates.dx_xsph,
+                         kick, dt, s.kind, o.evolve_walls, o.density_floor, o.variable_h, like)
+        state.dt_prev = dt
+        state.started = True
         return dt
 
 
 class Symplectic:
     """Symplectic predictor–corrector (DualSPHysics form); see the module docstring."""
 
-    per_particle = ("x_n", "v_n", "rho_n", "h_n")
+    name = "symplectic"
+    State = SymplecticState
 
-    def __init__(self, engine):
-        self.engine = engine
-        n = engine.state.n
-        self.x_n = np.zeros((n, 2))
-        self.v_n = np.zeros((n, 2))
-        self.rho_n = np.zeros(n)
-        self.h_n = np.zeros(n)
-        engine.integrator = self
+    def __init__(self, options: IntegratorOptions):
+        self.options = options
 
-    def step(self, t: float) -> float:
-        e = self.engine
-        dyn, rho0, var_h = e.boundary.dynamic_density, e.rho0, e.case.sph.variable_h
-        e.place_walls(t)
-        e.evaluate()
-        dt = e.time_step()
-        s = e.state
-        self.x_n[:] = s.x
-        self.v_n[:] = s.v
-        self.rho_n[:] = s.rho
-        self.h_n[:] = s.h
-        _drift(s.x, self.x_n, s.v, e.dx_xsph, 0.5 * dt, s.kind)
-        _kick(s.v, self.v_n, e.acc, 0.5 * dt, s.kind)
-        _advance_density(s.rho, self.rho_n, e.drho, s.h, self.h_n, 0.5 * dt, s.kind, dyn, rho0, var_h)
-        e.place_walls(t + 0.5 * dt)
-        e.evaluate()
-        s = e.state
-        _kick(s.v, self.v_n, e.acc, dt, s.kind)
-        _symplectic_density(s.rho, self.rho_n, e.drho, s.h, self.h_n, dt, s.kind, dyn, rho0, var_h)
-        _drift(s.x, s.x, s.v, e.dx_xsph, 0.5 * dt, s.kind)
+    def init(self, particles) -> SymplecticState:
+        n, dim = particles.x.shape
+        return SymplecticState(np.zeros((n, dim)), np.zeros((n, dim)), np.zeros(n), np.zeros(n))
+
+    def step(self, state: SymplecticState, particles, system, t: float, dt: float | None = None) -> float:
+        o = self.options
+        s = particles
+        like = space(s.dim)
+        # evaluate at t^n
+        rates = system.rates(t, state.per_particle(s))
+        if dt is None:
+            dt = system.time_step()
+        # predict to t^(n+½)
+        state.x_n[:] = s.x
+        state.v_n[:] = s.v
+        state.rho_n[:] = s.rho
+        state.h_n[:] = s.h
+        _drift(s.x, state.x_n, s.v, rates.dx_xsph, 0.5 * dt, s.kind, like)
+        _kick(s.v, state.v_n, rates.acc, 0.5 * dt, s.kind, like)
+        _advance_density(s.rho, state.rho_n, rates.drho, s.h, state.h_n, 0.5 * dt, s.kind, o.evolve_walls,
+                         o.density_floor, o.variable_h)
+        # evaluate at t^(n+½)
+        rates = system.rates(t + 0.5 * dt, state.per_particle(s))
+        # correct
+        _kick(s.v, state.v_n, rates.acc, dt, s.kind, like)
+        _symplectic_density(s.rho, state.rho_n, rates.drho, s.h, state.h_n, dt, s.kind, o.evolve_walls,
+                            o.density_floor, o.variable_h)
+        _drift(s.x, s.x, s.v, rates.dx_xsph, 0.5 * dt, s.kind, like)
         return dt
 
 
 INTEGRATORS = {"leapfrog": Leapfrog, "symplectic": Symplectic}
+
+
+def state_fields(state: IntegratorState) -> tuple[dict[str, np.ndarray], dict]:
+    """(per-particle arrays, scalars) of an integrator state, by field name (checkpoints)."""
+    arrays = {f.name: getattr(state, f.name) for f in fields(state) if f.name in state.PER_PARTICLE}
+    scalars = {name: getattr(state, name) for name in state.SCALARS}
+    return arrays, scalars

@@ -42,6 +42,17 @@ def write_probes_csv(path: Path, names: list[str], times: list[float], rows: lis
     os.replace(tmp, path)
 
 
+def write_impacts_csv(path: Path, events: dict, threshold: float) -> None:
+    """One row per impact: probe, threshold [Pa], start [s], time of peak [s], peak [Pa],
+    rise time [s], duration [s], pressure impulse [Pa·s] (Peregrine 2003)."""
+    lines = ["probe,threshold,start,time,peak,rise_time,duration,impulse"]
+    for name, evs in events.items():
+        for ev in evs:
+            lines.append(f"{name},{threshold:.6g},{ev['start']:.6f},{ev['time']:.6f},{ev['peak']:.6g},"
+                         f"{ev['rise_time']:.6f},{ev['duration']:.6f},{ev['impulse']:.6g}")
+    atomic_write_text(path, "\n".join(lines) + "\n")
+
+
 def read_probes_csv(path: Path) -> dict[str, np.ndarray]:
     with open(path, newline="", encoding="utf-8") as handle:
         reader = csv.reader(handle)
@@ -112,7 +123,7 @@ class SnapshotWriter:
             return True
         return False
 
-    def write(self, t: float, state, kinematics=None, pivot=None) -> None:
+    def write(self, t: float, particles, kinematics=None, pivot=None) -> None:
         """Write one snapshot; ``kinematics``/``pivot`` record where the tank is (attributes
         ``tank_offset`` [m], ``tank_angle`` [rad], ``pivot`` [m], tank frame)."""
         g = self.group.create_group(f"{self.count:06d}")
@@ -121,13 +132,16 @@ class SnapshotWriter:
             g.attrs["tank_offset"] = np.asarray(kinematics.d, float)
             g.attrs["tank_angle"] = float(kinematics.theta)
             g.attrs["pivot"] = np.asarray(pivot, float)
-        order = np.argsort(state.pid)
-        g.create_dataset("x", data=state.x[order])
-        g.create_dataset("v", data=state.v[order].astype(np.float32))
-        g.create_dataset("rho", data=state.rho[order].astype(np.float32))
-        g.create_dataset("p", data=state.p[order].astype(np.float32))
-        g.create_dataset("kind", data=state.kind[order])
+        order = np.argsort(particles.pid)
+        g.create_dataset("x", data=particles.x[order])
+        g.create_dataset("v", data=particles.v[order].astype(np.float32))
+        g.create_dataset("rho", data=particles.rho[order].astype(np.float32))
+        g.create_dataset("p", data=particles.p[order].astype(np.float32))
+        g.create_dataset("kind", data=particles.kind[order])
         self.count += 1
+        self.file.flush()
+
+    def flush(self) -> None:
         self.file.flush()
 
     def close(self) -> None:

@@ -1,7 +1,8 @@
 """Prescribed rigid motion of the tank (and everything fixed to it) and its registry.
 
 A motion gives, at time t, the displacement ``d(t) = (x(t), y(t))`` of the tank-frame origin
-and the roll angle ``θ(t)`` about a pivot, with their first and second derivatives.  A
+and the roll angle ``θ(t)`` about a pivot, with their first and second derivatives, as a
+:class:`~sloshsph.frames.Kinematics` (the transforms are in :mod:`sloshsph.frames`).  A
 tank-frame point ``X`` is then at
 
     x(t) = P + d(t) + R(θ)·(X − P)            (P: the pivot, in the tank frame at rest)
@@ -20,26 +21,13 @@ left, which describes the Bredmose et al. (2003) H10 stroke).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
 
 import numpy as np
-from numba import njit
 
-
-@dataclass
-class Kinematics:
-    """Rigid motion at one instant: displacement [m], angle [rad] and their derivatives."""
-
-    d: np.ndarray  # (2,) displacement of the tank-frame origin
-    dv: np.ndarray  # (2,) its velocity
-    da: np.ndarray  # (2,) its acceleration
-    theta: float = 0.0
-    omega: float = 0.0
-    alpha: float = 0.0
-
-    @classmethod
-    def rest(cls) -> "Kinematics":
-        return cls(np.zeros(2), np.zeros(2), np.zeros(2))
+from .errors import CaseError
+from .frames import Kinematics
 
 
 def smooth_ramp(t: float, duration: float) -> tuple[float, float, float]:
@@ -65,8 +53,15 @@ def ramped_sine(t: float, amplitude: float, period: float, phase: float, ramp: f
 
 
 class Motion:
-    """Base class: ``at(t)`` returns :class:`Kinematics` (the pivot belongs to the case:
-    ``motion.pivot``, used by the engine)."""
+    """Base class: ``at(t)`` returns :class:`~sloshsph.frames.Kinematics` (the pivot belongs to
+    the case: ``motion.pivot``, used by the engine).
+
+    ``known_in_advance``: the whole motion can be evaluated before the run (every prescribed
+    motion); the engine then sizes its neighbour grid once for the box the tank sweeps.  A
+    motion that is only known as it happens (a tank moved by its water) says False, and the
+    grid follows the tank, growing when the tank leaves it."""
+
+    known_in_advance = True
 
     def at(self, t: float) -> Kinematics:
         return Kinematics.rest()
@@ -193,22 +188,16 @@ class Piecewise(Motion):
 
 
 def build_motion(case) -> Motion:
-    """The case's motion object (resolved once at set-up)."""
-    from .config import CaseError
-
-    cfg = case.motion
-    return MOTIONS[cfg.type](cfg, case, CaseError)
+    """The case's motion object (resolved once at set-up); a bad table file or segment list
+    is a :class:`~sloshsph.errors.CaseError`."""
+    return MOTIONS[case.motion.type](case.motion, case.case.source_dir)
 
 
-def _table(cfg, case, CaseError) -> Table:
-    from pathlib import Path
-
+def _table(cfg, source_dir: str) -> Table:
     path = Path(cfg.file)
-    if not path.is_absolute() and case.case.source_dir:
-        path = Path(case.case.source_dir) / path
+    if not path.is_absolute() and source_dir:
+        path = Path(source_dir) / path
     if not path.is_file():
-        from importlib import resources
-
         packaged = resources.files("sloshsph") / "data" / "motion" / cfg.file
         if packaged.is_file():
             path = Path(str(packaged))
@@ -234,7 +223,7 @@ def _table(cfg, case, CaseError) -> Table:
     return Table(times, columns)
 
 
-def _segment(seg, CaseError, index) -> Motion:
+def _segment(seg, index) -> Motion:
     if seg.type == "sinusoid":
         return Sinusoid(seg.direction, seg.amplitude, seg.period, seg.phase, seg.ramp)
     if seg.type == "roll":
@@ -244,7 +233,7 @@ def _segment(seg, CaseError, index) -> Motion:
     raise CaseError(f"motion.segments.{index}.type: unknown segment type {seg.type!r}")
 
 
-def _piecewise(cfg, case, CaseError) -> Piecewise:
+def _piecewise(cfg, source_dir: str) -> Piecewise:
     if not cfg.segments:
         raise CaseError("motion.segments: a piecewise motion needs at least one segment")
     parts = []
@@ -253,45 +242,15 @@ def _piecewise(cfg, case, CaseError) -> Piecewise:
         if seg.until <= last:
             raise CaseError(f"motion.segments.{index}.until: segments must end in increasing time order")
         last = seg.until
-        parts.append((seg.until, _segment(seg, CaseError, index)))
+        parts.append((seg.until, _segment(seg, index)))
     return Piecewise(parts)
 
 
 MOTIONS = {
-    "none": lambda cfg, case, err: NoMotion(),
-    "sinusoid": lambda cfg, case, err: Sinusoid(cfg.direction, cfg.amplitude, cfg.period, cfg.phase, cfg.ramp),
-    "roll": lambda cfg, case, err: Roll(cfg.amplitude, cfg.period, cfg.phase, cfg.ramp),
+    "none": lambda cfg, source_dir: NoMotion(),
+    "sinusoid": lambda cfg, source_dir: Sinusoid(cfg.direction, cfg.amplitude, cfg.period, cfg.phase, cfg.ramp),
+    "roll": lambda cfg, source_dir: Roll(cfg.amplitude, cfg.period, cfg.phase, cfg.ramp),
     "table": _table,
     "piecewise": _piecewise,
     "composite": _piecewise,
 }
-
-
-def transform(points_tank: np.ndarray, k: Kinematics, pivot: np.ndarray) -> np.ndarray:
-    """Tank-frame points → laboratory frame."""
-    c, s = math.cos(k.theta), math.sin(k.theta)
-    rel = points_tank - pivot
-    out = np.empty_like(points_tank, dtype=float)
-    out[:, 0] = pivot[0] + k.d[0] + c * rel[:, 0] - s * rel[:, 1]
-    out[:, 1] = pivot[1] + k.d[1] + s * rel[:, 0] + c * rel[:, 1]
-    return out
-
-
-def inverse_transform(points_lab: np.ndarray, k: Kinematics, pivot: np.ndarray) -> np.ndarray:
-    """Laboratory-frame points → tank frame."""
-    c, s = math.cos(k.theta), math.sin(k.theta)
-    rel = points_lab - pivot - k.d
-    out = np.empty_like(points_lab, dtype=float)
-    out[:, 0] = pivot[0] + c * rel[:, 0] + s * rel[:, 1]
-    out[:, 1] = pivot[1] - s * rel[:, 0] + c * rel[:, 1]
-    return out
-
-
-@njit(cache=True, inline="always")
-def tank_frame_point(x, y, px, py, dx, dy, c, s):
-    """One laboratory-frame point → tank frame (the arithmetic of :func:`inverse_transform`,
-    operation for operation; ``c``, ``s``: cos and sin of the roll angle), for kernels that
-    must not copy the positions."""
-    rx = x - px - dx
-    ry = y - py - dy
-    return px + c * rx + s * ry, py - s * rx + c * ry

@@ -1,8 +1,10 @@
 """Neighbour search: a cell-linked list (the default) and the all-pair search of the thesis.
 
-The cell list bins particles into square cells of edge ``support radius / reach``, so that every
-neighbour of a particle lies in the (2·reach + 1)² block of cells around its own
-(Monaghan & Lattanzio 1985; Liu & Liu 2003 §4.4).  Binning is a counting sort: ``order``
+The cell list bins particles into square (in 3D cubic) cells of edge ``support radius /
+reach``, so that every neighbour of a particle lies in the (2·reach + 1)^dim block of cells
+around its own (Monaghan & Lattanzio 1985; Liu & Liu 2003 §4.4).  The numbering and binning
+are written for any dimension; :func:`row_slice`, the block's traversal in slices of
+consecutive cells, is the 2D grid's (a 3D grid adds its own).  Binning is a counting sort: ``order``
 lists the particle indices cell by cell and ``cell_start[c]:cell_start[c+1]`` is the slice
 of cell ``c``.  Particles outside the grid are clamped into its border cells, which keeps
 every interaction (the distance test decides) at the price of a longer loop for strays.
@@ -19,26 +21,31 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from .vectors import row, vdot, vsub
 
 INDEX_DTYPE = np.uint32  # particle and cell indices of the cell list: see CellGrid.order
 
 
 @dataclass
 class CellGrid:
-    """A uniform grid of square cells.
+    """A uniform grid of square (cubic) cells in ``dim`` dimensions.
+
+    Cells are numbered with the first axis slowest: cell (c_0, …, c_{d−1}) is
+    ``(…(c_0·n_1 + c_1)·n_2 + …)·n_{d−1} + c_{d−1}`` — in 2D ``cx·ncy + cy``, column by column,
+    so that the cells of one grid column are consecutive (the pair loop's strips rely on it).
 
     Attributes
     ----------
-    x0, y0 : float
-        Lower-left corner [m].
+    origin : (dim,) tuple of float
+        Lower corner [m].
     size : float
-        Cell edge [m] (≥ the largest support radius).
-    ncx, ncy : int
-        Number of cells along x and y.
+        Cell edge [m] (≥ the largest support radius / ``reach``).
+    counts : (dim,) tuple of int
+        Number of cells along each axis.
     reach : int
         Cells searched on each side: the cell edge is support radius / reach (reach 2
         visits a 5 × 5 block of half-size cells, 30 % fewer candidates than 3 × 3).
-    cell_start : (ncx·ncy + 1,) int32
+    cell_start : (prod(counts) + 1,) int32
         Start of each cell's slice of ``order``.
     order : (N,) uint32
         Particle indices sorted by cell.  Unsigned, so that the kernels' ``x[j]`` with
@@ -51,11 +58,9 @@ class CellGrid:
         indexes ``cell_start`` with it, 23 % faster).
     """
 
-    x0: float
-    y0: float
+    origin: tuple
     size: float
-    ncx: int
-    ncy: int
+    counts: tuple
     reach: int
     cell_start: np.ndarray
     order: np.ndarray
@@ -64,39 +69,73 @@ class CellGrid:
     @classmethod
     def covering(cls, lower, upper, radius: float, n: int, single_cell: bool = False,
                  reach: int = 2) -> "CellGrid":
-        """A grid over the box ``lower``–``upper`` [m] for neighbours within ``radius``."""
-        x0, y0 = float(lower[0]), float(lower[1])
+        """A grid over the box ``lower``–``upper`` [m] (one corner per axis) for neighbours
+        within ``radius``; ``single_cell``: one cell holding everything (the all-pair search)."""
+        lower = [float(v) for v in lower]
+        upper = [float(v) for v in upper]
         if single_cell:
-            ncx = ncy = 1
             reach = 1
-            size = max(float(upper[0]) - x0, float(upper[1]) - y0, radius)
+            size = max(*(u - lo for lo, u in zip(lower, upper)), radius)
+            counts = tuple(1 for _ in lower)
         else:
             size = radius / reach
-            ncx = max(1, int(np.ceil((float(upper[0]) - x0) / size)))
-            ncy = max(1, int(np.ceil((float(upper[1]) - y0) / size)))
-        return cls(x0, y0, float(size), ncx, ncy, reach, np.zeros(ncx * ncy + 1, np.int32),
+            counts = tuple(max(1, int(np.ceil((u - lo) / size))) for lo, u in zip(lower, upper))
+        cells = int(np.prod(counts))
+        return cls(tuple(lower), float(size), counts, reach, np.zeros(cells + 1, np.int32),
                    np.zeros(n, INDEX_DTYPE), np.zeros(n, INDEX_DTYPE))
 
+    @property
+    def dim(self) -> int:
+        return len(self.counts)
+
+    @property
+    def lower(self) -> np.ndarray:
+        """The grid's lower corner [m]."""
+        return np.asarray(self.origin, float)
+
+    @property
+    def upper(self) -> np.ndarray:
+        """The grid's upper corner [m]."""
+        return self.lower + self.size * np.asarray(self.counts, float)
+
+    def covers(self, lower, upper) -> bool:
+        """Whether the box ``lower``–``upper`` lies inside the grid."""
+        return bool(np.all(np.asarray(lower) >= self.lower) and np.all(np.asarray(upper) <= self.upper))
+
     def build(self, x: np.ndarray) -> None:
-        """Bin the positions ``x`` (N, 2) into the cells."""
+        """Bin the positions ``x`` (N, dim) into the cells."""
         if self.order.size != x.shape[0]:
             self.order = np.zeros(x.shape[0], INDEX_DTYPE)
             self.cell_of = np.zeros(x.shape[0], INDEX_DTYPE)
-        bin_particles(x, self.x0, self.y0, 1.0 / self.size, self.ncx, self.ncy,
-                      self.cell_of, self.cell_start, self.order)
+        bin_particles(x, self.origin, 1.0 / self.size, self.counts, self.cell_of, self.cell_start, self.order)
 
     def arrays(self):
-        """The arguments the Numba pair loops take, in their order."""
-        return (self.cell_of, self.cell_start, self.order, self.ncx, self.ncy, self.reach)
+        """The arguments the Numba pair loops take, in their order: ``cell_of``,
+        ``cell_start``, ``order``, the cell counts (whose length tells the loops the
+        dimension) and ``reach``."""
+        return (self.cell_of, self.cell_start, self.order, self.counts, self.reach)
 
 
 PARALLEL_CELLS = 1 << 20  # grids with at least this many cells zero and scan them in parallel
 
 
+@njit(cache=True, inline="always")
+def cell_index(point, origin, inv_size, counts):
+    """Cell of a point (a tuple, one coordinate per axis), clamped to the grid: particles
+    outside the grid are binned into its border cells, which keeps every interaction (the
+    distance test decides) at the price of a longer loop for strays."""
+    cell = 0
+    for d in range(len(counts)):
+        c = int((point[d] - origin[d]) * inv_size)
+        c = min(max(c, 0), counts[d] - 1)
+        cell = cell * counts[d] + c
+    return cell
+
+
 @njit(cache=True, parallel=True)
-def bin_particles(x, x0, y0, inv_size, ncx, ncy, cell_of, cell_start, order):
+def bin_particles(x, origin, inv_size, counts, cell_of, cell_start, order):
     """Counting sort of particles into cells (stable: by index within a cell), cells numbered
-    column by column (``cx·ncy + cy``).
+    as :class:`CellGrid` says (first axis slowest).
 
     The cell of every particle is computed in parallel; one serial pass counts; the prefix
     sum that turns the counts into the end of each cell runs in parallel blocks of cells on
@@ -104,7 +143,9 @@ def bin_particles(x, x0, y0, inv_size, ncx, ncy, cell_of, cell_start, order):
     the binning's largest part at 4·10⁶ particles); placing the particles in reverse order
     then moves each cell's end back to its start (no second pass over the cells)."""
     n = x.shape[0]
-    ncells = ncx * ncy
+    ncells = 1
+    for d in range(len(counts)):
+        ncells *= counts[d]
     large = ncells >= PARALLEL_CELLS  # below: a parallel region costs more than it saves
     if large:
         for c in prange(ncells):
@@ -112,11 +153,7 @@ def bin_particles(x, x0, y0, inv_size, ncx, ncy, cell_of, cell_start, order):
     else:
         cell_start[:] = 0
     for i in prange(n):
-        cx = int((x[i, 0] - x0) * inv_size)
-        cy = int((x[i, 1] - y0) * inv_size)
-        cx = min(max(cx, 0), ncx - 1)
-        cy = min(max(cy, 0), ncy - 1)
-        cell_of[i] = cx * ncy + cy
+        cell_of[i] = cell_index(row(x, i, counts), origin, inv_size, counts)
     for i in range(n):
         cell_start[cell_of[i]] += 1
     if large:
@@ -156,15 +193,15 @@ def _inclusive_scan(a, count):
 
 
 @njit(cache=True, inline="always")
-def row_slice(cell, k, ncx, ncy, cell_start, reach):
-    """``(start, stop)`` slice of ``order`` for slice ``k`` (0 … 2·reach) of the block of
-    (2·reach + 1)² cells around ``cell``: the cells of block column k.  Cells are numbered
+def row_slice(cell, slot, ncx, ncy, cell_start, reach):
+    """``(start, stop)`` slice of ``order`` for slice ``slot`` (0 … 2·reach) of the block of
+    (2·reach + 1)² cells around ``cell``: the cells of block column ``slot``.  Cells are numbered
     column by column (``cx·ncy + cy``), so the cells of one grid column are consecutive and
     each block column is one slice; columns outside the grid give an empty slice.  Returns
     scalars (no allocation in hot loops).
     """
     cy = cell % ncy
-    col = cell // ncy - reach + k
+    col = cell // ncy - reach + slot
     if col < 0 or col >= ncx:
         return 0, 0
     lo_y = max(cy - reach, 0)
@@ -173,31 +210,23 @@ def row_slice(cell, k, ncx, ncy, cell_start, reach):
 
 
 @njit(cache=True)
-def point_cell(px, py, x0, y0, inv_size, ncx, ncy):
-    """Cell index of an arbitrary point (clamped to the grid)."""
-    cx = min(max(int((px - x0) * inv_size), 0), ncx - 1)
-    cy = min(max(int((py - y0) * inv_size), 0), ncy - 1)
-    return cx * ncy + cy
-
-
-@njit(cache=True)
-def count_neighbours(x, radius, cell_of, cell_start, order, ncx, ncy, reach):
+def count_neighbours(x, radius, cell_of, cell_start, order, counts, reach):
     """Number of particles within ``radius`` of each particle (itself excluded)."""
     n = x.shape[0]
-    counts = np.zeros(n, np.int64)
+    found = np.zeros(n, np.int64)
     r2max = radius * radius
     for i in range(n):
-        for row in range(2 * reach + 1):
-            start, stop = row_slice(cell_of[i], row, ncx, ncy, cell_start, reach)
+        x_i = row(x, i, counts)
+        for part in range(2 * reach + 1):
+            start, stop = row_slice(cell_of[i], part, counts[0], counts[1], cell_start, reach)
             for k in range(start, stop):
                 j = order[k]
                 if j == i:
                     continue
-                dx = x[i, 0] - x[j, 0]
-                dy = x[i, 1] - x[j, 1]
-                if dx * dx + dy * dy < r2max:
-                    counts[i] += 1
-    return counts
+                xij = vsub(x_i, row(x, j, counts))
+                if vdot(xij, xij) < r2max:
+                    found[i] += 1
+    return found
 
 
 def cell_list_pairs(x: np.ndarray, radius: float) -> set[tuple[int, int]]:
@@ -208,10 +237,10 @@ def cell_list_pairs(x: np.ndarray, radius: float) -> set[tuple[int, int]]:
     grid.build(x)
     pairs = set()
     r2max = radius * radius
+    ncx, ncy = grid.counts
     for i in range(x.shape[0]):
-        for row in range(2 * grid.reach + 1):
-            start, stop = row_slice(grid.cell_of[i], row, grid.ncx, grid.ncy, grid.cell_start,
-                                    grid.reach)
+        for part in range(2 * grid.reach + 1):
+            start, stop = row_slice(grid.cell_of[i], part, ncx, ncy, grid.cell_start, grid.reach)
             for j in grid.order[start:stop]:
                 if j > i and np.sum((x[i] - x[j]) ** 2) < r2max:
                     pairs.add((i, int(j)))

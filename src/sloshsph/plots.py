@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
@@ -10,19 +11,32 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .analytic import natural_frequency  # noqa: E402
 from .config import PROBE_UNITS as UNITS  # noqa: E402
+from .frames import Kinematics, transform  # noqa: E402
+from .io import read_probes_csv, read_snapshots  # noqa: E402
+from .probes import impacts  # noqa: E402
+from .reference import probe_references  # noqa: E402
 
 
 def pressure_scale(case) -> tuple[float, float]:
     """Colour scale [Pa]: 0 … 1.5·ρ0·g·H (H the highest fill); ±ρ0·U² without gravity."""
-    gx, gy = case.fluid.gravity_vector()
-    g = float(np.hypot(gx, gy))
-    top = case.fluid.density * g * case.max_fluid_height()
+    d = case.derived
+    top = case.fluid.density * d.g * d.max_fluid_height
     if top <= 0.0:
-        u = max(abs(case.tank.lid_velocity), case.sound_speed() / 10.0)
+        u = max(abs(case.tank.lid_velocity), d.sound_speed / 10.0)
         top = case.fluid.density * u * u
         return -top, top
     return 0.0, 1.5 * top
+
+
+def speed_scale(case) -> float:
+    """Colour scale of speed [m/s]: 0 … sqrt(2·g·H) (the free-fall speed from the highest
+    fill), the lid speed without gravity."""
+    d = case.derived
+    if d.g > 0:
+        return math.sqrt(2.0 * d.g * d.max_fluid_height)
+    return max(abs(case.tank.lid_velocity), 1e-6)
 
 
 def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray, count: int = 4,
@@ -34,8 +48,6 @@ def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray,
         return
     picks = np.unique(np.linspace(0, len(snapshots) - 1, min(count, len(snapshots))).round().astype(int))
     if field == "speed":
-        from .export import speed_scale
-
         vmin, vmax, cmap, label = 0.0, speed_scale(case), "viridis", "speed |v| [m/s]"
     else:
         (vmin, vmax), cmap, label = pressure_scale(case), "jet", "pressure [Pa]"
@@ -60,8 +72,6 @@ def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray,
                         cmap=cmap, vmin=vmin, vmax=vmax, linewidths=0)
         closed = np.vstack([outline, outline[:1]])
         if "tank_offset" in snap:
-            from .motion import Kinematics, transform
-
             kin = Kinematics(np.asarray(snap["tank_offset"]), np.zeros(2), np.zeros(2),
                              float(snap["tank_angle"]))
             closed = transform(closed, kin, np.asarray(snap["pivot"]))
@@ -244,8 +254,6 @@ def _bars(path, study, done, values, metrics) -> None:
 
 
 def _heat_maps(path, study, done, values, metrics) -> None:
-    from .analytic import natural_frequency
-
     kx, ky = list(study.grid)
     # the period on the horizontal axis when one is there (the resonance map's convention)
     if "period" in ky and "period" not in kx:
@@ -268,8 +276,7 @@ def _heat_maps(path, study, done, values, metrics) -> None:
         if depth_key and period_key and len(xs) > 1 and len(ys) > 1:
             # linear first-mode period T1 = 2π/ω1, ω1² = g·k1·tanh(k1·h), k1 = π/L
             # (Faltinsen & Timokha 2009), drawn in the axes' index coordinates
-            base = study.runs[0]
-            width = float(_case_width(study, base))
+            width = float(study.cases[0].tank.width)
             depths = np.linspace(min(study.grid[depth_key]), max(study.grid[depth_key]), 100)
             periods = np.array([2 * np.pi / natural_frequency(width, d) for d in depths])
             dvals, pvals = (ys, xs) if depth_key == ky else (xs, ys)
@@ -284,7 +291,28 @@ def _heat_maps(path, study, done, values, metrics) -> None:
     plt.close(fig)
 
 
-def _case_width(study, run) -> float:
-    from .config import resolve_case
+# --------------------------------------------------------------------------------------------
+# a run's figures
+def write_run_plots(out: Path, case, probe_data: dict, events: dict | None = None) -> list[Path]:
+    """particles.png (by pressure), velocity.png (by speed), probes.png (histories, impacts
+    marked, reference data where the case has them); the paths written."""
+    outline = case.derived.tank.vertices
+    written = []
+    if (out / "snapshots.h5").exists():
+        snapshots = read_snapshots(out / "snapshots.h5")
+        plot_snapshots(out / "particles.png", snapshots, case, outline)
+        plot_snapshots(out / "velocity.png", snapshots, case, outline, field="speed")
+        written += [out / "particles.png", out / "velocity.png"]
+    if case.probe:
+        plot_probes(out / "probes.png", probe_data, case, probe_references(case), events)
+        written.append(out / "probes.png")
+    return written
 
-    return resolve_case(study.case_data(run)).tank.width
+
+def redraw(out: Path, case) -> list[Path]:
+    """The figures of a run folder from its files (``sloshsph plot``)."""
+    probe_data = read_probes_csv(out / "probes.csv") if (out / "probes.csv").is_file() else {"time": np.zeros(0)}
+    threshold = case.derived.impact_threshold
+    events = {p.name: impacts(probe_data["time"], probe_data[p.name], threshold, case.output.impact_separation)
+              for p in case.probe if p.type == "pressure" and p.name in probe_data}
+    return write_run_plots(out, case, probe_data, events)

@@ -19,37 +19,35 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from .boundaries.repulsion import repulsion_factor
-from .motion import tank_frame_point
-from .kernels import kernel_w_dw, pair_smoothing_length
-from .neighbors import point_cell, row_slice
-from .physics.momentum import artificial_viscosity, laminar_viscosity, pressure_term
+from .frames import tank_frame_point
+from .kernels import kernel_w_dw
+from .neighbors import cell_index, row_slice
+from .state import FLUID
+from .vectors import row, vadd, vdiv, vdot, vscale, vsub
 
-FLUID = 0
 DRY_THRESHOLD = 0.1
 
 
 @njit(cache=True, error_model="numpy")
-def _shepard(px, py, x, p, m, rho, h, kind, cell_of, cell_start, order, x0, y0, inv_size,
-             ncx, ncy, reach, kid, support):
-    """(Σ p_j V_j W, Σ V_j W) at the point (px, py) over fluid particles."""
-    cell = point_cell(px, py, x0, y0, inv_size, ncx, ncy)
+def _shepard(point, x, p, m, rho, h, kind, cell_start, order, origin, inv_size, counts, reach, kid, support):
+    """(Σ p_j V_j W, Σ V_j W) at ``point`` (a tuple) over fluid particles."""
+    dim = len(counts)
+    cell = cell_index(point, origin, inv_size, counts)
     num = 0.0
     den = 0.0
-    for row in range(2 * reach + 1):
-        start, stop = row_slice(cell, row, ncx, ncy, cell_start, reach)
+    for part in range(2 * reach + 1):
+        start, stop = row_slice(cell, part, counts[0], counts[1], cell_start, reach)
         for k in range(start, stop):
             j = order[k]
             if kind[j] != FLUID:
                 continue
-            dx = px - x[j, 0]
-            dy = py - x[j, 1]
-            r = math.sqrt(dx * dx + dy * dy)
+            xij = vsub(point, row(x, j, counts))
+            r = math.sqrt(vdot(xij, xij))
             if r >= support * h[j]:
                 continue
-            w, _ = kernel_w_dw(kid, r, h[j])
+            w, _ = kernel_w_dw(kid, r, h[j], dim)
             vol = m[j] / rho[j]
             num += p[j] * vol * w
             den += vol * w
@@ -57,34 +55,32 @@ def _shepard(px, py, x, p, m, rho, h, kind, cell_of, cell_start, order, x0, y0, 
 
 
 @njit(cache=True, error_model="numpy")
-def sample_pressures(points, x, p, m, rho, h, kind, cell_of, cell_start, order, x0, y0,
-                     inv_size, ncx, ncy, reach, kid, support, out):
+def sample_pressures(points, x, p, m, rho, h, kind, cell_start, order, origin, inv_size, counts, reach, kid,
+                     support, out):
     for k in range(points.shape[0]):
-        num, den = _shepard(points[k, 0], points[k, 1], x, p, m, rho, h, kind, cell_of,
-                            cell_start, order, x0, y0, inv_size, ncx, ncy, reach, kid, support)
+        num, den = _shepard(row(points, k, counts), x, p, m, rho, h, kind, cell_start, order, origin, inv_size,
+                            counts, reach, kid, support)
         out[k] = num / den if den >= DRY_THRESHOLD else 0.0
 
 
 @njit(cache=True, error_model="numpy")
-def surface_height(bottom, top, step, start, x, p, m, rho, h, kind, cell_of, cell_start, order,
-                   x0, y0, inv_size, ncx, ncy, reach, kid, support):
-    """Free-surface height along the segment bottom→top (lab frame): the first point above
-    ``start`` (distance from ``bottom``, past the wall's kernel deficiency) where the colour
-    function ``Σ_j V_j W`` drops below 0.5, located by linear interpolation between samples
-    ``step`` apart.  Spray and jets above the first surface are not counted.  Returns the
-    distance from ``bottom`` [m]; 0 when the gauge is dry at ``start``.
+def surface_height(bottom, top, step, start, x, p, m, rho, h, kind, cell_start, order, origin, inv_size, counts,
+                   reach, kid, support):
+    """Free-surface height along the segment bottom→top (lab frame, tuples): the first point
+    above ``start`` (distance from ``bottom``, past the wall's kernel deficiency) where the
+    colour function ``Σ_j V_j W`` drops below 0.5, located by linear interpolation between
+    samples ``step`` apart.  Spray and jets above the first surface are not counted.  Returns
+    the distance from ``bottom`` [m]; 0 when the gauge is dry at ``start``.
     """
-    lx = top[0] - bottom[0]
-    ly = top[1] - bottom[1]
-    length = math.sqrt(lx * lx + ly * ly)
+    seg = vsub(top, bottom)
+    length = math.sqrt(vdot(seg, seg))
     count = int((length - start) / step) + 1
     previous = 0.0
     for k in range(count):
         s = start + k * step
-        px = bottom[0] + lx * s / length
-        py = bottom[1] + ly * s / length
-        _, colour = _shepard(px, py, x, p, m, rho, h, kind, cell_of, cell_start, order, x0, y0,
-                             inv_size, ncx, ncy, reach, kid, support)
+        point = vadd(bottom, vdiv(vscale(s, seg), length))
+        _, colour = _shepard(point, x, p, m, rho, h, kind, cell_start, order, origin, inv_size, counts, reach,
+                             kid, support)
         if colour < 0.5:
             if k == 0:
                 return 0.0
@@ -101,7 +97,7 @@ def fluid_front(x, kind, moves, px, py, dx, dy, theta):
     s = math.sin(theta)
     front = -np.inf
     for i in range(x.shape[0]):
-        if kind[i] != 0:
+        if kind[i] != FLUID:
             continue
         if moves:
             front = max(front, tank_frame_point(x[i, 0], x[i, 1], px, py, dx, dy, c, s)[0])
@@ -118,7 +114,7 @@ class ProbeSet:
         case = engine.case
         self.names = [probe.name for probe in case.probe]
         self.kinds = [probe.type for probe in case.probe]
-        h = case.smoothing_length()
+        h = case.derived.h
         points = []
         self.face_points = 5
         for probe in case.probe:
@@ -136,14 +132,14 @@ class ProbeSet:
         self._pressure = np.zeros(len(points))
         self._face = np.zeros(len(points) // self.face_points)
         self.step = 0.25 * case.particles.dx
-        self.gauge_start = case.smoothing_length()  # above the floor's kernel deficiency
+        self.gauge_start = h  # above the floor's kernel deficiency
 
     def sample(self) -> list[float]:
         e = self.engine
-        s = e.state
+        s = e.particles
         g = e.grid
-        args = (s.x, s.p, s.m, s.rho, s.h, s.kind, g.cell_of, g.cell_start, g.order,
-                g.x0, g.y0, 1.0 / g.size, g.ncx, g.ncy, g.reach, e.kernel.kid, e.kernel.support)
+        args = (s.x, s.p, s.m, s.rho, s.h, s.kind, g.cell_start, g.order, g.origin, 1.0 / g.size, g.counts,
+                g.reach, e.kernel.kid, e.kernel.support)
         if len(self.pressure_points_tank):
             lab = np.ascontiguousarray(e.to_lab_frame(self.pressure_points_tank))
             sample_pressures(lab, *args, self._pressure)
@@ -162,67 +158,10 @@ class ProbeSet:
                 gauge_x = self.elevation_x[k_elev]
                 k_elev += 1
                 lower, upper = e.tank.lower[1], e.tank.upper[1]
-                bottom = e.to_lab_frame(np.array([[gauge_x, lower]]))[0]
-                top = e.to_lab_frame(np.array([[gauge_x, upper]]))[0]
+                bottom = tuple(float(v) for v in e.to_lab_frame(np.array([[gauge_x, lower]]))[0])
+                top = tuple(float(v) for v in e.to_lab_frame(np.array([[gauge_x, upper]]))[0])
                 values.append(lower + float(surface_height(bottom, top, self.step, self.gauge_start, *args)))
         return values
-
-
-@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def wall_forces(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, ncx, ncy, reach,
-                kid, support, symmetrize_max, alpha, beta, nu, wall_mode, wall_strength, wall_r0,
-                lj_p1, lj_p2, out):
-    """Force [N per metre of depth] the fluid exerts on each wall particle (zero for fluid).
-
-    Newton's third law on the pair terms of :func:`sloshsph.physics.rates.compute_rates`:
-    ``F_w = Σ_f m_f [m_w (p_f/ρ_f² + p_w/ρ_w² + Π_fw) ∇_f W_fw − (laminar) − (repulsion)]``,
-    gathered per wall particle (race free).
-    """
-    n = x.shape[0]
-    support2 = support * support
-    for i in prange(n):
-        out[i, 0] = 0.0
-        out[i, 1] = 0.0
-        if kind[i] == FLUID:
-            continue
-        fx = 0.0
-        fy = 0.0
-        for row in range(2 * reach + 1):
-            start, stop = row_slice(cell_of[i], row, ncx, ncy, cell_start, reach)
-            for k in range(start, stop):
-                j = order[k]
-                if kind[j] != FLUID:
-                    continue
-                # pair seen from the fluid particle j: x_jw = x_j − x_i
-                dx = x[j, 0] - x[i, 0]
-                dy = x[j, 1] - x[i, 1]
-                r2 = dx * dx + dy * dy
-                hij = pair_smoothing_length(h[i], h[j], symmetrize_max)
-                if r2 >= support2 * hij * hij or r2 == 0.0:
-                    continue
-                r = math.sqrt(r2)
-                _, dwdr = kernel_w_dw(kid, r, hij)
-                gx = dwdr * dx / r
-                gy = dwdr * dy / r
-                eta2 = 0.01 * hij * hij
-                dvx = v[j, 0] - v[i, 0]
-                dvy = v[j, 1] - v[i, 1]
-                pij = pressure_term(p[j], rho[j], p[i], rho[i])
-                visc, _ = artificial_viscosity(dvx * dx + dvy * dy, r2, hij, eta2, 0.5 * (c[i] + c[j]),
-                                               0.5 * (rho[i] + rho[j]), alpha, beta)
-                # acceleration of fluid j due to wall i, times m_j, with the sign reversed
-                scale = m[j] * m[i] * (pij + visc)
-                fx += scale * gx
-                fy += scale * gy
-                if nu > 0.0:
-                    lam = laminar_viscosity(m[i], rho[j], rho[i], nu, dx * gx + dy * gy, r2, eta2)
-                    fx -= m[j] * lam * (v[j, 0] - v_visc[i, 0])
-                    fy -= m[j] * lam * (v[j, 1] - v_visc[i, 1])
-                s = repulsion_factor(wall_mode, r, wall_r0, wall_strength, lj_p1, lj_p2)
-                fx -= m[j] * s * dx
-                fy -= m[j] * s * dy
-        out[i, 0] = fx
-        out[i, 1] = fy
 
 
 class ForceSet:
@@ -236,26 +175,17 @@ class ForceSet:
         for body in range(self.count):
             label = "tank" if body == 0 else f"baffle{body - 1}"
             self.names += [f"{label}_fx", f"{label}_fy", f"{label}_mz"]
-        self._force = np.zeros((engine.state.n, 2))
+        self._force = np.zeros((engine.particles.n, engine.particles.dim))
 
     def sample(self) -> list[float]:
+        """Fx, Fy, Mz of each body from the current state (the wall loads of
+        :meth:`sloshsph.engine.Engine.wall_loads`, summed per body)."""
         e = self.engine
-        s = e.state
+        s = e.particles
         if self._force.shape[0] != s.n:
-            self._force = np.zeros((s.n, 2))
-        sph = e.case.sph
-        wall_forces(s.x, s.v, e.v_visc, s.rho, s.p, e.c, s.m, s.h, s.kind, *e.grid.arrays(),
-                    e.kernel.kid, e.kernel.support, sph.symmetrization == "max",
-                    sph.artificial_viscosity.alpha, sph.artificial_viscosity.beta, e.nu,
-                    e.boundary.mode, e.wall_strength, e.wall_r0, e.lj_p1, e.lj_p2, self._force)
-        pivot = e.to_lab_frame(e.pivot[None, :])[0]
-        arm = s.x - pivot
-        moment = arm[:, 0] * self._force[:, 1] - arm[:, 1] * self._force[:, 0]
-        body = np.where(s.kind == FLUID, self.count, s.body).astype(np.int64)
-        fx = np.bincount(body, self._force[:, 0], self.count + 1)
-        fy = np.bincount(body, self._force[:, 1], self.count + 1)
-        mz = np.bincount(body, moment, self.count + 1)
-        return [float(v) for k in range(self.count) for v in (fx[k], fy[k], mz[k])]
+            self._force = np.zeros((s.n, s.dim))
+        per_body = e.body_loads(e.wall_loads(self._force))
+        return [float(v) for row_ in per_body for v in row_]
 
 
 def impacts(times: np.ndarray, pressure: np.ndarray, threshold: float,

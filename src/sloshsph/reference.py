@@ -22,6 +22,8 @@ from importlib import resources
 
 import numpy as np
 
+from .probes import impacts
+
 G = 9.81
 
 
@@ -80,7 +82,7 @@ def probe_references(case) -> dict:
     name = case.case.name
     refs = {}
     if name == "dam-break-koshizuka":
-        L = case.fill_boxes()[0][1]
+        L = case.derived.fill_boxes[0][1]
         t, x = koshizuka_front(L)
         refs["front"] = (t, x, "Koshizuka & Oka (1996)")
     elif name == "dam-break-lobovsky":
@@ -106,8 +108,6 @@ def spheric10_comparison(t: np.ndarray, p: np.ndarray, average: float = 0.005,
     per impact: time, simulated peak, experimental mean/std/min/max, z-score and whether the
     peak lies within mean ± 2σ and within the observed range.
     """
-    from .probes import impacts
-
     samples = max(1, int(round(average / float(np.median(np.diff(t)))))) if average > 0 else 1
     smooth = np.convolve(p, np.ones(samples) / samples, mode="same") if samples > 1 else p
     events = impacts(t, smooth, threshold)

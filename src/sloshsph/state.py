@@ -25,34 +25,40 @@ FLUID = int(Kind.FLUID)
 WALL = int(Kind.WALL)
 
 
+def space(dim: int) -> tuple:
+    """A tuple of ``dim`` zeros: kernels written for any dimension take it (or the grid's cell
+    counts) to learn the dimension at compile time (:mod:`sloshsph.vectors`)."""
+    return (0,) * int(dim)
+
+
 @dataclass
 class Particles:
-    """All particles of a 2D simulation (N particles, SI units).
+    """All particles of a simulation: N particles in ``dim`` dimensions (SI units).
 
     Attributes
     ----------
-    x : (N, 2) float64
+    x : (N, dim) float64
         Position [m] in the inertial (laboratory) frame.
-    v : (N, 2) float64
+    v : (N, dim) float64
         Velocity [m/s]; for wall particles the prescribed wall velocity.
     rho : (N,) float64
         Density [kg/m³].
     p : (N,) float64
         Pressure [Pa] from the equation of state.
     m : (N,) float64
-        Mass [kg] (2D: per metre of depth).
+        Mass [kg] (in 2D per metre of depth).
     h : (N,) float64
         Smoothing length [m].
     kind : (N,) int8
         :class:`Kind` of each particle.
-    x_tank : (N, 2) or (0, 2) float64
+    x_tank : (N, dim) or (0, dim) float64
         Position in the tank frame at t = 0 [m]; wall particles are placed from it.  Emptied
         by the engine after t = 0 when the tank does not move (it is placed once).
     pid : (N,) int32
         Original index, unchanged by re-sorting.
     body : (N,) int16
         Solid a wall particle belongs to: 0 the tank, k + 1 baffle k; −1 for fluid.
-    v_slide : (N, 2) or (0, 2) float64
+    v_slide : (N, dim) or (0, dim) float64
         Velocity relative to the tank, in the tank frame [m/s]: a sliding lid's wall
         velocity, or a fluid particle's initial velocity (used once, at t = 0); emptied by the
         engine after t = 0 when no wall slides.
@@ -73,6 +79,11 @@ class Particles:
     @property
     def n(self) -> int:
         return self.rho.size
+
+    @property
+    def dim(self) -> int:
+        """Dimension of the space (2 or 3), read from the positions."""
+        return int(self.x.shape[1])
 
     @property
     def n_fluid(self) -> int:

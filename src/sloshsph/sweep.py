@@ -69,12 +69,12 @@ import tomllib
 
 import numpy as np
 
-from .config import CaseError, load_case_dict, resolve_case, set_path
+from .api import run
+from .config import load_case_dict, set_path
+from .errors import CaseError, RunFailed, StudyError
 from .io import atomic_write_text
-
-
-class StudyError(CaseError):
-    """A bad study file or option; the message names the key."""
+from .plots import plot_study
+from .setup import resolve_case
 
 
 # metric groups → how to read them from a finished run (see the module docstring)
@@ -104,6 +104,8 @@ class Study:
     fixed: dict[str, Any]
     metrics: list[str]             # metric column names, expanded
     runs: list[RunSpec] = field(default_factory=list)
+    cases: list = field(default_factory=list)  # each run's resolved case, in run order
+    metrics_from: float = 0.0
 
     @property
     def keys(self) -> list[str]:
@@ -194,6 +196,7 @@ def load_study(source: str | Path) -> Study:
         except CaseError as err:
             where = ", ".join(f"{k} = {_label(v)}" for k, v in run.params.items())
             raise StudyError(f"{err} (study run {run.name}: {where})") from None
+    study.cases = cases
     study.metrics = expand_metrics(table.get("metrics", DEFAULT_METRICS), cases)
     start = table.get("metrics_from", 0.0)
     if isinstance(start, bool) or not isinstance(start, (int, float)) or not math.isfinite(start) or start < 0:
@@ -279,7 +282,7 @@ def metrics_of(result, columns: list[str], start: float = 0.0) -> dict[str, floa
     """The metric columns of one finished run (:class:`~sloshsph.simulation.RunResult`),
     the probe and force metrics over t ≥ ``start`` [s] (``[study] metrics_from``)."""
     s = result.summary
-    times = np.asarray(result.probes.get("time", []), float)
+    times = np.asarray(result.series.get("time", []), float)
     window = times >= start - 1e-12
     out: dict[str, float] = {}
     for column in columns:
@@ -289,16 +292,16 @@ def metrics_of(result, columns: list[str], start: float = 0.0) -> dict[str, floa
             continue
         group, item = column.split(".", 1)
         value = math.nan
-        series = np.asarray(result.probes.get(item, []), float)
+        series = np.asarray(result.series.get(item, []), float)
         if group in ("peak", "max_elevation") and series.size and window.any():
             value = float(np.max(series[window]))
-        elif group == "impulse" and item in result.impacts:
-            events = [e for e in result.impacts[item] if e["time"] >= start - 1e-12]
+        elif group == "impulse" and item in result.events:
+            events = [e for e in result.events[item] if e["time"] >= start - 1e-12]
             value = max(events, key=lambda e: e["peak"])["impulse"] if events else 0.0
         elif group == "max_rise" and series.size and window.any():
             value = float(np.max(series[window]) - series[0])
-        elif group == "max_force" and result.forces:
-            fx, fy = result.forces.get(f"{item}_fx"), result.forces.get(f"{item}_fy")
+        elif group == "max_force" and result.force_series:
+            fx, fy = result.force_series.get(f"{item}_fx"), result.force_series.get(f"{item}_fy")
             if fx is not None and len(fx) and window.any():
                 value = float(np.max(np.hypot(fx, fy)[window]))
         out[column] = math.nan if value is None else float(value)
@@ -315,8 +318,6 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
     propagates.  ``run.json`` is written last, atomically: the run is complete when it exists.
     """
     import numba
-
-    from .simulation import RunFailed, run
 
     _set_threads(numba, threads)
     folder = Path(out_dir)
@@ -544,8 +545,6 @@ def run_study(study: Study, out: str | Path, *, scheduler: str | None = None, wo
         write_results(study, rows, out)
     figures = []
     if plots and not interrupted:
-        from .plots import plot_study
-
         figures = plot_study(out, study, rows)
     return StudyOutcome(out, rows, ran, skipped, interrupted, time.perf_counter() - start, figures)
 

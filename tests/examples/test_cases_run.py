@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 
 from sloshsph.boundaries import BOUNDARIES
-from sloshsph.config import builtin_case_names, resolve_case
+from sloshsph.config import builtin_case_names
+from sloshsph.setup import resolve_case
 from sloshsph.integrators import INTEGRATORS
 from sloshsph.io import read_probes_csv, read_snapshots
 from sloshsph.kernels import KERNELS
-from sloshsph.simulation import run
+from sloshsph.api import run
 
 TIMING = {"threads", "wall_seconds", "compile_seconds", "particle_steps_per_second"}  # summary keys that vary
 
@@ -48,7 +49,7 @@ def test_builtin_case_runs_a_few_steps(name, tmp_path):
 def test_every_option_runs_and_stays_finite(option):
     case = resolve_case("hydrostatic", [option, "time.end=0.02", "output.snapshots=false"], dx=0.02)
     result = run(case, None, progress=False)
-    s = result.engine.state
+    s = result.engine.particles
     assert result.summary["steps"] > 5
     assert np.all(np.isfinite(s.x)) and np.all(np.isfinite(s.rho))
     assert result.summary["leaked_particles"] == 0
@@ -59,7 +60,7 @@ def test_cell_list_and_all_pairs_give_the_same_run():
     for search in ["cell_list", "all_pairs"]:
         case = resolve_case("hydrostatic", [f"sph.neighbors={search}", "time.end=0.01",
                                             "output.snapshots=false", "sph.sort_interval=0"], dx=0.02)
-        runs.append(run(case, None, progress=False).engine.state)
+        runs.append(run(case, None, progress=False).engine.particles)
     a, b = runs
     assert np.allclose(a.x, b.x, rtol=0, atol=1e-12) and np.allclose(a.rho, b.rho, rtol=1e-12)
 

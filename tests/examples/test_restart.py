@@ -29,9 +29,10 @@ from typer.testing import CliRunner
 
 from sloshsph.checkpoint import latest_checkpoint
 from sloshsph.cli import app
-from sloshsph.config import resolve_case
+from sloshsph.setup import resolve_case
 from sloshsph.io import read_probes_csv, read_snapshots
-from sloshsph.simulation import RunFailed, run
+from sloshsph.api import run
+from sloshsph.errors import RunFailed
 
 SMALL = ["particles.dx=0.02", "output.checkpoint_interval=0.05", "output.plots=false",
          "time.output_interval=0.02"]
@@ -42,7 +43,7 @@ def _case(end=0.4, extra=()):
 
 
 def _sorted_state(result):
-    s = result.engine.state
+    s = result.engine.particles
     order = np.argsort(s.pid)
     return {name: getattr(s, name)[order] for name in ("x", "v", "rho", "p")}
 
@@ -152,7 +153,7 @@ def _check_complete_or_absent(out: Path) -> list[str]:
                 for g in f["snapshots"].values():
                     g["x"][...]
         elif path.suffix == ".npz":
-            np.load(path)["state.x"]
+            np.load(path)["particles.x"]
         elif path.suffix == ".png":
             import matplotlib.image
 
@@ -201,7 +202,7 @@ def test_blow_up_is_diagnosed_and_the_last_good_checkpoint_kept(tmp_path):
     assert summary["status"] == "failed"
     path, meta, arrays = latest_checkpoint(tmp_path / "bad")
     assert meta["t"] < summary["simulated_seconds"]
-    assert np.all(np.isfinite(arrays["state.x"]))
+    assert np.all(np.isfinite(arrays["particles.x"]))
 
 
 SPILL = ["particles.dx=0.008", "tank.height=0.15", "output.snapshots=false", "output.plots=false"]
@@ -216,39 +217,42 @@ def test_water_spilled_over_the_rim_is_removed_when_it_falls_out_of_the_box():
     assert s["status"] == "completed" and s["dropped_particles"] == 0
     from sloshsph.engine import Engine
 
-    start = Engine(case).state.n_fluid
+    start = Engine(case).particles.n_fluid
     gone = start - s["particles_fluid"]
     assert gone > 0 and s["spilled_particles"] >= gone
 
 
 def _engine_with_a_stray_particle(extra=()):
-    from sloshsph.engine import Engine
-    from sloshsph.simulation import LeakCounter, _Loop
+    from sloshsph.simulation import Loop, build_parts
 
-    engine = Engine(resolve_case("kishev-2006", ["particles.dx=0.02", *extra]))
-    x0, x1, y0, y1 = engine.box()
-    fluid = np.nonzero(engine.state.kind == 0)[0]
+    parts = build_parts(resolve_case("kishev-2006", ["particles.dx=0.02", *extra]))
+    engine = parts.engine
+    (x0, y0), (x1, y1) = engine.box()
+    fluid = np.nonzero(engine.particles.kind == 0)[0]
     for k, where in zip(fluid[:2], [(x1 + 0.01, 0.05), (0.3, y0 - 0.02)]):
-        engine.state.x[k] = where
-    return engine, LeakCounter(engine), _Loop(t=0.25, steps=40), fluid[:2]
+        engine.particles.x[k] = where
+    return parts, Loop(t=0.25, steps=40), fluid[:2]
 
 
 def test_particles_leaving_the_box_stop_the_run_or_are_dropped():
     from sloshsph.simulation import _check
 
-    engine, leaks, loop, stray = _engine_with_a_stray_particle()
+    parts, loop, stray = _engine_with_a_stray_particle()
+    engine = parts.engine
     with pytest.raises(RunFailed) as err:
-        _check(engine, leaks, loop)
+        _check(engine, parts.leaks, loop, parts.state)
     message = " ".join(str(err.value).split())
     assert "at t = 0.25 s after 40 steps" in message and "2 fluid particle(s) left the simulation box" in message
     for k in stray:
-        assert f"particle {int(engine.state.pid[k])} at (" in message
+        assert f"particle {int(engine.particles.pid[k])} at (" in message
     assert "output.drop_escaped = true" in message
-    engine, leaks, loop, stray = _engine_with_a_stray_particle(["output.drop_escaped=true"])
-    n, ids = engine.state.n, engine.state.pid[stray].copy()
-    _check(engine, leaks, loop)
-    assert loop.dropped == 2 and engine.state.n == n - 2 and engine.acc.shape[0] == n - 2
-    assert not np.isin(ids, engine.state.pid).any()
+    parts, loop, stray = _engine_with_a_stray_particle(["output.drop_escaped=true"])
+    engine = parts.engine
+    n, ids = engine.particles.n, engine.particles.pid[stray].copy()
+    _check(engine, parts.leaks, loop, parts.state)
+    assert loop.dropped == 2 and engine.particles.n == n - 2 and engine.rates_now.acc.shape[0] == n - 2
+    assert parts.state.v_half.shape[0] == n - 2  # the integrator's state lost them too
+    assert not np.isin(ids, engine.particles.pid).any()
 
 
 def test_a_run_reproduces_from_its_own_output_folder(tmp_path):

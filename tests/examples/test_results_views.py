@@ -14,9 +14,9 @@ import pytest
 from typer.testing import CliRunner
 
 from sloshsph.cli import app
-from sloshsph.config import resolve_case
+from sloshsph.setup import resolve_case
 from sloshsph.io import read_snapshots
-from sloshsph.simulation import run
+from sloshsph.api import run
 
 
 @pytest.fixture(scope="module")

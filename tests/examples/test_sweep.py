@@ -28,8 +28,8 @@ import pytest
 from typer.testing import CliRunner
 
 from sloshsph.cli import app
-from sloshsph.config import resolve_case
-from sloshsph.simulation import run
+from sloshsph.setup import resolve_case
+from sloshsph.api import run
 from sloshsph.sweep import Study, load_study, metrics_of, run_study
 
 TINY = """

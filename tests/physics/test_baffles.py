@@ -4,18 +4,18 @@ import numpy as np
 import pytest
 from matplotlib.path import Path
 
-from sloshsph.config import resolve_case
+from sloshsph.setup import resolve_case
 from sloshsph.engine import Engine
 from sloshsph.geometry import Tank, baffle_polygon
-from sloshsph.simulation import run
+from sloshsph.api import run
 
 
 def peak_left_wall(name):
     case = resolve_case(name, ["output.snapshots=false"], dx=0.01, end_time=3.7)
     result = run(case, None, progress=False)
-    t = result.probes["time"]
+    t = result.series["time"]
     assert result.summary["leaked_particles"] == 0
-    return result.probes["left_20mm"][t > 1.0].max(), result
+    return result.series["left_20mm"][t > 1.0].max(), result
 
 
 def test_vertical_baffle_reduces_kishev_peak_wall_pressure():
@@ -34,7 +34,7 @@ def test_vertical_baffle_reduces_kishev_peak_wall_pressure():
 def test_no_fluid_generated_inside_solids_and_fill_level_kept(name):
     case = resolve_case(name)
     engine = Engine(case)
-    s = engine.state
+    s = engine.particles
     fluid = s.kind == 0
     for baffle in case.baffle:
         polygon = baffle_polygon(baffle, engine.tank)

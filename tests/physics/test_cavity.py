@@ -7,16 +7,16 @@ by DuMux), at 40 × 40 particles.
 import numpy as np
 import pytest
 
-from sloshsph.config import resolve_case
+from sloshsph.setup import resolve_case
 from sloshsph.reference import load
-from sloshsph.simulation import run
+from sloshsph.api import run
 
 
 @pytest.fixture(scope="module")
 def profile():
     case = resolve_case("cavity", ["output.snapshots=false"], end_time=0.4)
     result = run(case, None, progress=False)
-    s = result.engine.state
+    s = result.engine.particles
     fluid = s.kind == 0
     x, v = s.x[fluid], s.v[fluid]
     L, U = case.tank.width, case.tank.lid_velocity

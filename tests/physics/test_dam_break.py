@@ -10,9 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from sloshsph.config import resolve_case
+from sloshsph.setup import resolve_case
 from sloshsph.reference import koshizuka_front, lobovsky_sensor
-from sloshsph.simulation import run
+from sloshsph.api import run
 
 
 @pytest.fixture(scope="module")
@@ -29,15 +29,15 @@ def test_koshizuka_front(koshizuka):
     up to ~10–15 % above it by T = 2.5 — plus the ±3 % of the digitised data.
     """
     case, result = koshizuka
-    L = case.fill_boxes()[0][1]
-    H = case.fill_boxes()[0][3]
+    L = case.derived.fill_boxes[0][1]
+    H = case.derived.fill_boxes[0][3]
     t_exp, x_exp = koshizuka_front(L)
     keep = (t_exp * math.sqrt(2 * 9.81 / L) <= 2.5) & (t_exp > 0)
-    sim = np.interp(t_exp[keep], result.probes["time"], result.probes["front"])
+    sim = np.interp(t_exp[keep], result.series["time"], result.series["front"])
     ratio = sim / x_exp[keep]
     assert np.all(np.abs(ratio - 1.0) < 0.15), ratio
-    ritter = L + 2.0 * math.sqrt(9.81 * H) * result.probes["time"]
-    assert np.all(result.probes["front"] <= ritter + case.particles.dx)
+    ritter = L + 2.0 * math.sqrt(9.81 * H) * result.series["time"]
+    assert np.all(result.series["front"] <= ritter + case.particles.dx)
     assert result.summary["leaked_particles"] == 0
 
 
@@ -69,8 +69,8 @@ def test_lobovsky_sensor2_arrival_first_peak_and_impulse(lobovsky):
     window = 0.010
     k_ref = int(round(window / (t_ref[1] - t_ref[0])))
     low, median, high = (_moving_average(a, k_ref) for a in (low, median, high))
-    t = result.probes["time"]
-    raw = result.probes["sensor2"]
+    t = result.series["time"]
+    raw = result.series["sensor2"]
     p = _moving_average(raw, int(round(window / case.output.probe_interval)))
     rgh = case.fluid.density * 9.81 * 0.3
     arrive_early = t_ref[np.argmax(high > 0.5 * rgh)]

@@ -10,23 +10,23 @@ import numpy as np
 import pytest
 
 from sloshsph.boundaries import BOUNDARIES
-from sloshsph.config import resolve_case
-from sloshsph.simulation import run
+from sloshsph.setup import resolve_case
+from sloshsph.api import run
 
 
 @pytest.mark.parametrize("boundary", list(BOUNDARIES))
 def test_hydrostatic_pressure_at_bottom_probe(boundary):
     case = resolve_case("hydrostatic", [f"sph.boundary={boundary}"])
     result = run(case, None, progress=False)
-    t = result.probes["time"]
-    p = result.probes["p_bottom"]
+    t = result.series["time"]
+    p = result.series["p_bottom"]
     settled = p[t >= case.time.end - 0.5].mean()
-    depth = case.fill[0].depth - case.smoothing_length()
+    depth = case.fill[0].depth - case.derived.h
     expected = case.fluid.density * 9.81 * depth
     assert abs(settled / expected - 1.0) < 0.03, (settled, expected)
     assert result.summary["leaked_particles"] == 0
     # the free surface stays where it was (within one particle spacing)
-    surface = result.probes["surface"][t >= case.time.end - 0.5].mean()
+    surface = result.series["surface"][t >= case.time.end - 0.5].mean()
     assert abs(surface - case.fill[0].depth) < case.particles.dx
 
 
@@ -36,7 +36,7 @@ def test_repulsive_wall_alone_holds_the_column():
     case = resolve_case("hydrostatic", ["sph.wall_pressure=zero", "time.end=1.0"])
     result = run(case, None, progress=False)
     assert result.summary["leaked_particles"] == 0
-    s = result.engine.state
+    s = result.engine.particles
     fluid = s.kind == 0
     assert s.x[fluid, 1].min() > 0.0  # nothing below the wall line
     top = np.percentile(s.x[fluid, 1], 99)

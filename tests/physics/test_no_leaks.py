@@ -9,8 +9,8 @@ particles, where the Coulomb force alone holds the fluid — and no particle cro
 
 import pytest
 
-from sloshsph.config import resolve_case
-from sloshsph.simulation import run
+from sloshsph.setup import resolve_case
+from sloshsph.api import run
 
 # case, coarse dx [m], end time [s] covering the first wall impact(s)
 CASES = [

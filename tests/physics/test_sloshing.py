@@ -7,8 +7,8 @@ import pytest
 
 from sloshsph.analytic import (fit_harmonics, natural_frequency, sway_elevation_amplitude,
                                sway_pressure_amplitude)
-from sloshsph.config import resolve_case
-from sloshsph.simulation import run
+from sloshsph.setup import resolve_case
+from sloshsph.api import run
 
 
 def zero_crossing_periods(t, signal):
@@ -29,8 +29,8 @@ def test_first_mode_period_of_free_decay(free_decay):
     case, result = free_decay
     L, h = case.tank.width, case.fill[0].depth
     t1 = 2 * math.pi / natural_frequency(L, h)
-    t = result.probes["time"]
-    periods = zero_crossing_periods(t[t > 0.3], result.probes["eta_left"][t > 0.3])
+    t = result.series["time"]
+    periods = zero_crossing_periods(t[t > 0.3], result.series["eta_left"][t > 0.3])
     measured = periods.mean()
     assert len(periods) >= 2
     assert abs(measured / t1 - 1.0) < 0.02, (measured, t1)
@@ -55,12 +55,12 @@ def test_forced_sway_below_resonance_matches_linear_theory():
         "motion.direction='x'", f"motion.amplitude={A}", f"motion.period={T}",
         f"motion.ramp={2 * T}", f"time.end={6 * T}"])
     result = run(case, None, progress=False)
-    t = result.probes["time"]
+    t = result.series["time"]
     keep = t > 2 * T
-    (a_eta, b_eta), _ = fit_harmonics(t[keep], result.probes["eta_left"][keep], [w, w1])
-    (a_p, b_p), _ = fit_harmonics(t[keep], result.probes["p_left"][keep], [w, w1])
+    (a_eta, b_eta), _ = fit_harmonics(t[keep], result.series["eta_left"][keep], [w, w1])
+    (a_p, b_p), _ = fit_harmonics(t[keep], result.series["p_left"][keep], [w, w1])
     eta_theory = sway_elevation_amplitude(case.probe[0].x, L, h, A, w)
-    sample_x = case.smoothing_length()  # the transducer samples one h inside the wall
+    sample_x = case.derived.h  # the transducer samples one h inside the wall
     p_theory = sway_pressure_amplitude(sample_x, case.probe[1].position[1], L, h, A, w,
                                        rho=case.fluid.density)
     assert abs(a_eta / eta_theory - 1.0) < 0.08, (a_eta, eta_theory)
@@ -79,7 +79,7 @@ def test_spheric10_impact_sequence_coarse():
 
     case = resolve_case("spheric-10", ["output.snapshots=false"], dx=0.008)
     result = run(case, None, progress=False)
-    rows = spheric10_comparison(result.probes["time"], result.probes["sensor1"], average=0.005)
+    rows = spheric10_comparison(result.series["time"], result.series["sensor1"], average=0.005)
     assert len(rows) == 4
     spacing = np.diff([r["time"] for r in rows])
     assert np.all(np.abs(spacing / 1.63 - 1.0) < 0.03), spacing

@@ -72,11 +72,11 @@ def host() -> dict:
 def short_run(name: str):
     """The case ``name`` (a built-in case, or a variant "case+key=value+…") set up for the
     regression run: ~50 steps, 20 samples, no files."""
-    from sloshsph.config import resolve_case
+    from sloshsph.setup import resolve_case
 
     name, *options = name.split("+")
     case = resolve_case(name, options)
-    dt = float(case.time.dt) if case.time.dt != "auto" else case.time.cfl * case.smoothing_length() / case.sound_speed()
+    dt = float(case.time.dt) if case.time.dt != "auto" else case.time.cfl * case.derived.h / case.derived.sound_speed
     end = STEPS * dt
     return resolve_case(name, [*options, f"time.end={end!r}", f"output.probe_interval={end / SAMPLES!r}",
                                "output.snapshots=false", "output.plots=false", "output.vtk=false",
@@ -86,13 +86,13 @@ def short_run(name: str):
 
 def final_state(result) -> dict[str, np.ndarray]:
     """The final particle arrays in original order (float64)."""
-    state = result.engine.state
-    return {name: state.in_original_order(getattr(state, name)) for name in STATE}
+    particles = result.particles
+    return {name: particles.in_original_order(getattr(particles, name)) for name in STATE}
 
 
 def record(name: str, dump: Path | None = None) -> dict:
     """Run one case and return what the reference stores."""
-    from sloshsph.simulation import run
+    from sloshsph.api import run
 
     result = run(short_run(name), None, progress=False)
     summary = {k: v for k, v in result.summary.items() if k not in TIMING}
@@ -107,8 +107,8 @@ def record(name: str, dump: Path | None = None) -> dict:
                        "sum": float(a.sum()), "sum_sq": float(np.square(a).sum()),
                        "min": float(a.min()), "max": float(a.max())}
     return {"case": name, "summary": summary,
-            "probes": {k: [float(v) for v in np.asarray(a)] for k, a in result.probes.items()},
-            "forces": {k: [float(v) for v in np.asarray(a)] for k, a in result.forces.items()},
+            "probes": {k: [float(v) for v in np.asarray(a)] for k, a in result.series.items()},
+            "forces": {k: [float(v) for v in np.asarray(a)] for k, a in result.force_series.items()},
             "state": arrays}
 
 

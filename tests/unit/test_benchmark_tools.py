@@ -7,7 +7,7 @@ particle) holds less memory than a run with particles — the numbers RESULTS.md
 """
 
 from benchmarks.__main__ import measure
-from sloshsph.config import resolve_case
+from sloshsph.setup import resolve_case
 from sloshsph.engine import Engine
 
 
@@ -15,8 +15,8 @@ def test_measure_reports_the_run_it_made():
     dx = 0.05
     row = measure("benchmark-dam-break", dx=dx, steps=4)
     engine = Engine(resolve_case("benchmark-dam-break", dx=dx))
-    assert row["particles"] == engine.state.n
-    assert row["fluid"] == engine.state.n_fluid
+    assert row["particles"] == engine.particles.n
+    assert row["fluid"] == engine.particles.n_fluid
     assert row["steps"] == 4
     assert abs(row["rate"] - row["particles"] * 4 / row["wall"]) <= 1e-9 * row["rate"]
     floor = measure("benchmark-dam-break", floor=True)

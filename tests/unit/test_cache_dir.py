@@ -30,49 +30,50 @@ def test_refuse_compiling_stops_a_compile_and_lets_loaded_kernels_run():
     import pytest
     from numba import njit
 
-    from sloshsph.simulation import _refuse_compiling, _WouldCompile
+    from sloshsph.kernel_cache import WouldCompile, refuse_compiling
 
     @njit
     def twice(x):
         return 2.0 * x
 
-    with pytest.raises(_WouldCompile, match="twice"):
-        with _refuse_compiling():
+    with pytest.raises(WouldCompile, match="twice"):
+        with refuse_compiling():
             twice(1.5)
     assert twice(1.5) == 3.0  # outside the guard it compiles
-    with _refuse_compiling():
+    with refuse_compiling():
         assert twice(2.5) == 5.0  # compiled for float64: runs inside the guard
-        with pytest.raises(_WouldCompile):
+        with pytest.raises(WouldCompile):
             twice(3)  # a new signature (int64) would compile
 
 
 def _fake_parts_run(monkeypatch, child):
-    """``simulation._ready`` on a small case whose warm-up's only 'kernel' is a fresh, uncached
+    """``simulation.ready`` on a small case whose warm-up's only 'kernel' is a fresh, uncached
     njit function, with ``child`` standing in for the compiling child process."""
     import io
 
     from numba import njit
     from rich.console import Console
 
-    from sloshsph import simulation
-    from sloshsph.config import resolve_case
+    from sloshsph import kernel_cache, simulation
+    from sloshsph.setup import resolve_case
 
     @njit
     def kernel(x):
         return x + 1.0
 
     case = resolve_case("hydrostatic", [], dx=0.05)
-    simulation._parts(case, warm=False)  # the set-up's kernels compiled or loaded: only `kernel` is missing
+    simulation.build_parts(case)  # the set-up's kernels compiled or loaded: only `kernel` is missing
     engines = []
 
-    def warm_up(engine, *rest):
-        engines.append(engine)
-        return kernel(1.0)
+    def warm_up(parts):
+        engines.append(parts.engine)
+        kernel(1.0)
+        return parts
 
-    monkeypatch.setattr(simulation, "_warm_up", warm_up)
-    monkeypatch.setattr(simulation, "_compile_in_child", lambda case: child(kernel))
+    monkeypatch.setattr(simulation, "warm_up", warm_up)
+    monkeypatch.setattr(kernel_cache, "compile_in_child", lambda case: child(kernel))
     buffer = io.StringIO()
-    ready, seconds = simulation._ready(case, Console(file=buffer, width=200))
+    ready, seconds = simulation.ready(case, Console(file=buffer, width=200))
     return ready, engines, buffer.getvalue()
 
 

@@ -6,7 +6,9 @@ import tomllib
 
 import pytest
 
-from sloshsph.config import CaseError, builtin_case_names, case_to_toml, resolve_case
+from sloshsph.config import builtin_case_names, case_to_toml
+from sloshsph.errors import CaseError
+from sloshsph.setup import resolve_case
 
 EXPECTED_CASES = {"hydrostatic", "dam-break-koshizuka", "dam-break-lobovsky", "dam-break-cruchaga",
                   "dam-break-monaghan", "cavity"}

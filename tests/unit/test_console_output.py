@@ -8,8 +8,8 @@ import pytest
 from rich.console import Console
 
 from sloshsph import cli
-from sloshsph.config import resolve_case
-from sloshsph.simulation import _Progress
+from sloshsph.setup import resolve_case
+from sloshsph.simulation import Progress
 
 ANSI = re.compile(r"\x1b\[[0-9;?]*[a-zA-Z]")
 
@@ -42,7 +42,7 @@ def test_progress_line_fits_the_terminal(width):
     # at 80 columns the elapsed and remaining times must not be cut (rich marks a cut column
     # with "…"); the step count is shown where there is room for it
     console, buffer = _console(width)
-    bar = _Progress(0.2, 21002, console)
+    bar = Progress(0.2, 21002, console)
     bar.update(0.1, 3171)
     bar.progress.refresh()
     bar.close()

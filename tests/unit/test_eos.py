@@ -41,11 +41,15 @@ def test_fourtakas_hydrostatic_difference_series_matches_exact():
     """The series used in the pair loop equals ρ0{[1 + x]^(1/γ) − 1} to 1e-9 relative over
     the range a kernel spans (|x| ≤ 1e-2, ten times the largest across a support at c0 =
     10·sqrt(2gH))."""
-    from sloshsph.physics.continuity import hydrostatic_density_difference
+    from sloshsph.physics.continuity import hydrostatic_differences
 
+    a = 1 / 7
+    s1, s2 = 0.5 * (a - 1.0), (a - 1.0) * (a - 2.0) / 6.0
     for x in np.linspace(-1e-2, 1e-2, 41):
-        exact = 1000.0 * ((1.0 + x) ** (1 / 7) - 1.0)
-        assert abs(hydrostatic_density_difference(x, 1000.0, 1 / 7) - exact) <= 1e-9 * 1000.0 + 1e-6 * abs(exact)
+        at_x, at_minus_x = hydrostatic_differences(x, 1000.0, a, s1, s2)
+        for value, arg in ((at_x, x), (at_minus_x, -x)):  # ρ^H_ji and ρ^H_ij (the argument negated)
+            exact = 1000.0 * ((1.0 + arg) ** a - 1.0)
+            assert abs(value - exact) <= 1e-9 * 1000.0 + 1e-6 * abs(exact)
 
 
 @pytest.mark.parametrize("gamma", [7.0, 1.0, 3.5])

@@ -17,7 +17,9 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from sloshsph.cli import app
-from sloshsph.config import CaseError, load_case_dict, resolve_case
+from sloshsph.config import load_case_dict
+from sloshsph.errors import CaseError
+from sloshsph.setup import resolve_case
 
 BASES = ["kishev-2006", "dam-break-koshizuka", "spheric-10", "cavity", "bredmose-h10-arrow-0.1",
          "delorme-prismatic", "linear-sloshing"]

@@ -9,30 +9,30 @@ differences of 1e-4 and more)."""
 import numpy as np
 import pytest
 
-from sloshsph.config import resolve_case
 from sloshsph.engine import Engine
-from sloshsph.integrators import Leapfrog
+from sloshsph.setup import resolve_case
+from sloshsph.simulation import build_parts
 from sloshsph.state import FLUID
 
 
 def _reference_step(engine, memo, t):
     """One leap-frog step in plain NumPy; ``memo`` keeps the half-step arrays and Δt_(n−1)."""
-    e, s = engine, engine.state
+    e, s = engine, engine.particles
+    r = e.rates_now
     fluid = s.kind == FLUID
-    dyn, var_h = e.boundary.dynamic_density, e.case.sph.variable_h
+    dyn, var_h, rho_min = e.treatment.evolves_density, e.case.sph.variable_h, e.params.rho0
     if memo:
         half = 0.5 * memo["dt"]
         memo["v"], memo["rho"], memo["h"] = s.v.copy(), s.rho.copy(), s.h.copy()
-        s.v[fluid] = memo["v"][fluid] + half * e.acc[fluid]
-        s.rho[fluid] = memo["rho"][fluid] + half * e.drho[fluid]
+        s.v[fluid] = memo["v"][fluid] + half * r.acc[fluid]
+        s.rho[fluid] = memo["rho"][fluid] + half * r.drho[fluid]
         if var_h:
-            s.h[fluid] = memo["h"][fluid] * (1 - half * e.drho[fluid] / (2 * memo["rho"][fluid]))
+            s.h[fluid] = memo["h"][fluid] * (1 - half * r.drho[fluid] / (2 * memo["rho"][fluid]))
         if dyn:
-            s.rho[~fluid] = np.maximum(memo["rho"][~fluid] + half * e.drho[~fluid], e.rho0)
+            s.rho[~fluid] = np.maximum(memo["rho"][~fluid] + half * r.drho[~fluid], rho_min)
     order_before = s.pid.copy()
-    e.place_walls(t)
-    e.evaluate()
-    s = e.state
+    e.rates(t)  # walls placed at t, every rate evaluated
+    s = e.particles
     if memo and not np.array_equal(order_before, s.pid):  # re-sorted: the memo follows
         where = np.argsort(order_before)[s.pid]
         for key in ("v", "rho", "h"):
@@ -45,13 +45,13 @@ def _reference_step(engine, memo, t):
         kick = 0.5 * dt
         v0, rho0, h0 = s.v.copy(), s.rho.copy(), s.h.copy()
     fluid = s.kind == FLUID
-    s.v[fluid] = v0[fluid] + kick * e.acc[fluid]
+    s.v[fluid] = v0[fluid] + kick * r.acc[fluid]
     if var_h:
-        s.h[fluid] = h0[fluid] * (1 - kick * e.drho[fluid] / (2 * rho0[fluid]))
-    s.rho[fluid] = rho0[fluid] + kick * e.drho[fluid]
+        s.h[fluid] = h0[fluid] * (1 - kick * r.drho[fluid] / (2 * rho0[fluid]))
+    s.rho[fluid] = rho0[fluid] + kick * r.drho[fluid]
     if dyn:
-        s.rho[~fluid] = np.maximum(rho0[~fluid] + kick * e.drho[~fluid], e.rho0)
-    xsph = e.dx_xsph[fluid] if len(e.dx_xsph) else 0.0  # empty: the case has no XSPH
+        s.rho[~fluid] = np.maximum(rho0[~fluid] + kick * r.drho[~fluid], rho_min)
+    xsph = r.dx_xsph[fluid] if len(r.dx_xsph) else 0.0  # empty: the case has no XSPH
     s.x[fluid] += dt * (s.v[fluid] + xsph)
     memo["dt"] = dt
     return dt
@@ -64,14 +64,13 @@ def _reference_step(engine, memo, t):
 ])
 def test_leapfrog_matches_the_scheme_step_by_step(name, overrides):
     cases = [resolve_case(name, ["time.integrator='leapfrog'", *overrides]) for _ in range(2)]
-    fused, ref = Engine(cases[0]), Engine(cases[1])
-    integrator = Leapfrog(fused)
+    parts, ref = build_parts(cases[0]), Engine(cases[1])
     memo = {}
     t_fused = t_ref = 0.0
     for _ in range(30):
-        t_fused += integrator.step(t_fused)
+        t_fused += parts.integrator.step(parts.state, parts.engine.particles, parts.engine, t_fused)
         t_ref += _reference_step(ref, memo, t_ref)
-    a, b = fused.state, ref.state
+    a, b = parts.engine.particles, ref.particles
     assert np.array_equal(a.pid, b.pid)
     assert t_fused == pytest.approx(t_ref, rel=1e-12)
     scale_x = np.abs(b.x).max()

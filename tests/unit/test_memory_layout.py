@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from matplotlib.path import Path as MplPath
 
-from sloshsph.config import resolve_case
+from sloshsph.setup import resolve_case
 from sloshsph.engine import Engine
 from sloshsph.geometry import Tank
 from sloshsph.state import permute_in_place
@@ -50,28 +50,31 @@ def test_sort_by_cell_keeps_every_particle_and_alias():
     """A re-sort permutes all per-particle arrays together (the pid column follows) and keeps
     the leap-frog's h_half an alias of h (constant h)."""
     case = resolve_case("kishev-2006-baffle-0.1", ["output.snapshots=false", "output.plots=false"])
-    from sloshsph.integrators import Leapfrog
+    from sloshsph.simulation import build_parts
 
-    e = Engine(case)
-    lf = Leapfrog(e)
+    parts = build_parts(case)
+    e, lf = parts.engine, parts.state
     t = 0.0
     for _ in range(5):
-        t += lf.step(t)
-    s = e.state
+        t += parts.integrator.step(lf, e.particles, e, t)
+    s = e.particles
+    r = e.rates_now
     by_pid = {name: getattr(s, name)[np.argsort(s.pid)].copy() for name in ("x", "v", "rho", "kind", "body")}
-    acc = e.acc[np.argsort(s.pid)].copy()
+    acc = r.acc[np.argsort(s.pid)].copy()
+    v_half = lf.v_half[np.argsort(s.pid)].copy()
     rng = np.random.default_rng(3)
     s.x += rng.normal(scale=case.particles.dx, size=s.x.shape) * (s.kind == 0)[:, None]  # stir
     by_pid["x"] = s.x[np.argsort(s.pid)].copy()
     e.grid.build(s.x)
-    e.sort_by_cell()
+    e.sort_by_cell(lf.per_particle(s))
     assert lf.h_half is s.h
-    assert len(s.v_slide) == 0 and len(e.dx_xsph) == s.n  # no sliding wall; XSPH on
-    assert len(e.wall_acc) == (s.n if e.extrapolate_walls else 0)
+    assert len(s.v_slide) == 0 and len(r.dx_xsph) == s.n  # no sliding wall; XSPH on
+    assert len(r.wall_acc) == (s.n if e.extrapolate_walls else 0)
     back = np.argsort(s.pid)
     for name, before in by_pid.items():
         assert np.array_equal(getattr(s, name)[back], before), name
-    assert np.array_equal(e.acc[back], acc)
+    assert np.array_equal(r.acc[back], acc)
+    assert np.array_equal(lf.v_half[back], v_half)  # the integrator's state followed
     cells = e.grid.cell_of
     assert np.all(np.diff(cells) >= 0)  # in cell order now
 
@@ -108,11 +111,11 @@ def test_tank_frame_positions_only_for_a_moving_tank_and_its_pose():
     tank-frame passes use: the fluid they find outside the tank is what the NumPy transform
     followed by ``Tank.contains`` finds (exact: the same arithmetic)."""
     rest = Engine(resolve_case("hydrostatic", ["output.snapshots=false"], dx=0.02))
-    assert rest.state.x_tank.shape == (0, 2)
+    assert rest.particles.x_tank.shape == (0, 2)
     assert rest.frame() == (False, float(rest.pivot[0]), float(rest.pivot[1]), 0.0, 0.0, 0.0)
     e = Engine(resolve_case("hydrostatic", ["motion.type='roll'", "motion.amplitude=5.0", "motion.period=1.5",
                                             "output.snapshots=false"], dx=0.02))
-    s = e.state
+    s = e.particles
     assert s.x_tank.shape == (s.n, 2)
     e.place_walls(0.4)
     moves, px, py, dx, dy, theta = e.frame()

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from sloshsph.config import resolve_case
+from sloshsph.setup import resolve_case
 from sloshsph.engine import Engine
-from sloshsph.motion import (CriticallyDamped, Piecewise, Roll, Sinusoid, Table, inverse_transform,
-                             transform)
+from sloshsph.frames import inverse_transform, transform
+from sloshsph.motion import CriticallyDamped, Piecewise, Roll, Sinusoid, Table
 from sloshsph.state import WALL
 
 
@@ -76,7 +76,7 @@ def test_transform_round_trip_and_sign_convention():
 def test_wall_particles_and_probes_follow_the_tank_to_round_off(motion):
     case = resolve_case("hydrostatic", motion + ["output.snapshots=false"], dx=0.02)
     engine = Engine(case)
-    s = engine.state
+    s = engine.particles
     walls = s.kind == WALL
     for t in [0.0, 0.31, 0.77]:
         engine.place_walls(t)
@@ -116,3 +116,33 @@ def test_impact_ripples_within_separation_are_one_impact():
     p = np.where((t > 0.5) & (t < 0.53), 4000.0 * (np.sin(2 * np.pi * 200 * t) > 0), 0.0)
     assert len(impacts(t, p, 1000.0, separation=0.05)) == 1
     assert len(impacts(t, p, 1000.0, separation=0.0)) > 1
+
+
+def test_grid_follows_a_tank_whose_motion_is_not_known_in_advance():
+    """A motion known only as it happens (``known_in_advance = False``, a tank moved by its
+    water) gets a grid over the tank where it is; when the tank (with its water) moves out of
+    it, the next evaluation rebuilds the grid around it, every particle inside."""
+    from sloshsph.frames import Kinematics
+    from sloshsph.motion import Motion
+
+    class Drifting(Motion):
+        known_in_advance = False
+
+        def at(self, t):
+            k = Kinematics.rest()
+            k.d[0], k.dv[0] = 2.0 * t * t, 4.0 * t  # 2 m/s² to the right
+            return k
+
+    case = resolve_case("hydrostatic", ["motion.type='sinusoid'", "motion.amplitude=0.01", "output.snapshots=false"],
+                        dx=0.02)
+    engine = Engine(case)
+    engine.motion = Drifting()
+    engine.grid = engine._make_grid()
+    first = engine.grid.upper.copy()
+    engine.place_walls(0.5, move_fluid=True)  # the tank and its water have moved 0.5 m: out of the grid
+    engine.evaluate()
+    lower, upper = engine.box()
+    assert upper[0] > first[0] + 0.4 and lower[0] > 0.0  # around the tank where it is now
+    s = engine.particles
+    assert np.all(s.x >= lower) and np.all(s.x <= upper)
+    assert engine.escaped().size == 0

@@ -35,7 +35,7 @@ def test_single_cell_grid_is_all_pairs():
     x = rng.uniform(0, 1, size=(300, 2))
     grid = CellGrid.covering((0.0, 0.0), (1.0, 1.0), 0.05, len(x), single_cell=True)
     grid.build(x)
-    assert grid.ncx == grid.ncy == 1
+    assert grid.counts == (1, 1)
     counts = count_neighbours(x, 0.05, *grid.arrays())
     expected = np.zeros(len(x), int)
     for i, j in brute_force_pairs(x, 0.05):
@@ -65,11 +65,27 @@ def test_binning_is_a_stable_counting_sort_with_unsigned_indices():
     x = rng.uniform(-0.1, 1.1, size=(3000, 2))  # some outside the grid: clamped to its border
     grid = CellGrid.covering((0.0, 0.0), (1.0, 0.8), 0.05, x.shape[0])
     grid.build(x)
-    cx = np.clip(np.floor((x[:, 0] - grid.x0) / grid.size).astype(np.int64), 0, grid.ncx - 1)
-    cy = np.clip(np.floor((x[:, 1] - grid.y0) / grid.size).astype(np.int64), 0, grid.ncy - 1)
-    cell = cx * grid.ncy + cy  # numbered column by column
+    (x0, y0), (ncx, ncy) = grid.origin, grid.counts
+    cx = np.clip(np.floor((x[:, 0] - x0) / grid.size).astype(np.int64), 0, ncx - 1)
+    cy = np.clip(np.floor((x[:, 1] - y0) / grid.size).astype(np.int64), 0, ncy - 1)
+    cell = cx * ncy + cy  # numbered column by column
     np.testing.assert_array_equal(grid.cell_of, cell)
     np.testing.assert_array_equal(grid.order, np.argsort(cell, kind="stable"))
-    starts = np.searchsorted(cell[grid.order], np.arange(grid.ncx * grid.ncy + 1))
+    starts = np.searchsorted(cell[grid.order], np.arange(ncx * ncy + 1))
     np.testing.assert_array_equal(grid.cell_start, starts)
     assert grid.order.dtype.kind == grid.cell_of.dtype.kind == "u"
+
+
+def test_cell_numbering_in_three_dimensions():
+    """The numbering is written for any dimension: in 3D cell (cx, cy, cz) is
+    (cx·ny + cy)·nz + cz, the first axis slowest, and the binning still sorts stably."""
+    rng = np.random.default_rng(8)
+    x = rng.uniform(0.0, 1.0, size=(2000, 3))
+    grid = CellGrid.covering((0.0, 0.0, 0.0), (1.0, 0.7, 0.5), 0.1, x.shape[0])
+    grid.build(x)
+    n = grid.counts
+    c = np.clip(np.floor((x - np.array(grid.origin)) / grid.size).astype(np.int64), 0, np.array(n) - 1)
+    cell = (c[:, 0] * n[1] + c[:, 1]) * n[2] + c[:, 2]
+    np.testing.assert_array_equal(grid.cell_of, cell)
+    np.testing.assert_array_equal(grid.order, np.argsort(cell, kind="stable"))
+    assert grid.dim == 3 and len(grid.cell_start) == n[0] * n[1] * n[2] + 1

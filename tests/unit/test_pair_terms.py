@@ -3,29 +3,36 @@
 import numpy as np
 import pytest
 
-from sloshsph.boundaries.coulomb import MODE as COULOMB
-from sloshsph.boundaries.dynamic import MODE as DYNAMIC
-from sloshsph.boundaries.lennard_jones import MODE as LJ
+from sloshsph.boundaries import NoRepulsion
+from sloshsph.boundaries.coulomb import CoulombLaw
+from sloshsph.boundaries.lennard_jones import LennardJonesLaw
 from sloshsph.kernels import KERNELS, kernel_values
 from sloshsph.neighbors import CellGrid
-from sloshsph.physics.rates import DIFFUSION_MOLTENI, DIFFUSION_NONE, compute_rates
+from sloshsph.physics.rates import DIFFUSION_MOLTENI, DIFFUSION_NONE, PairConstants, compute_rates
 
 KID = KERNELS["wendland_c2"].kid
+COULOMB, LJ, DYNAMIC = "coulomb", "lennard_jones", "dynamic"
 
 
 def rates(x, v, rho, p, kind, h=0.013, m=0.1, alpha=0.0, nu=0.0, eps=0.0, diffusion=DIFFUSION_NONE,
-          delta=0.0, wall_mode=COULOMB, strength=0.0, r0=0.005, p1=12, p2=4, c0=20.0):
+          delta=0.0, wall_mode=COULOMB, strength=0.0, r0=0.005, p1=12, p2=4, c0=20.0, with_load=False):
+    """acc, drho, δx_XSPH, μ_max (and the wall loads with ``with_load``) of a few particles,
+    without gravity."""
     x = np.asarray(x, float)
     n = len(x)
     grid = CellGrid.covering(x.min(0) - 0.1, x.max(0) + 0.1, 2 * h, n)
     grid.build(x)
     out = [np.zeros((n, 2)), np.zeros(n), np.zeros((n, 2)), np.zeros(n)]
+    load = np.zeros((n, 2)) if with_load else None
     vv = np.asarray(v, float)
-    compute_rates(x, vv, vv, np.asarray(rho, float), np.asarray(p, float),
-                  np.full(n, c0), np.full(n, m), np.full(n, h), np.asarray(kind, np.int8),
-                  *grid.arrays(), KID, 2.0, False, alpha, 0.0, nu, eps, diffusion, delta, c0,
-                  1000.0, 1000.0 * c0 ** 2 / 7, 7.0, 0.0, 0.0, wall_mode, strength, r0, p1, p2, *out)
-    return out
+    law = {COULOMB: CoulombLaw(strength, r0), LJ: LennardJonesLaw(strength, r0, p1, p2)}.get(wall_mode, NoRepulsion())
+    constants = PairConstants(kid=KID, support2=4.0, symmetrize_max=False, uniform_h=True, alpha=alpha, beta=0.0,
+                              nu=nu, eps_xsph=eps, diffusion=diffusion, delta_c0=delta * c0,
+                              rho0_over_b=1000.0 / (1000.0 * c0 ** 2 / 7), rho0=1000.0, inv_gamma=1.0 / 7.0,
+                              wall_continuity=wall_mode == DYNAMIC)
+    compute_rates(x, vv, vv, np.asarray(rho, float), np.asarray(p, float), np.full(n, c0), np.full(n, m),
+                  np.full(n, h), np.asarray(kind, np.int8), grid, constants, (0.0, 0.0), law, *out, load=load)
+    return (*out, load) if with_load else out
 
 
 def test_pressure_pushes_apart_and_conserves_momentum():
@@ -99,3 +106,14 @@ def test_dynamic_wall_gets_density_rate_from_fluid_only():
     acc, _, _, _ = rates([[0, 0.01], [0, 0]], [[0, 0], [0, 0]], [1000, 1000], [0, 800.0], [0, 1],
                          wall_mode=DYNAMIC)
     assert acc[0, 1] > 0  # wall pressure pushes the fluid away
+
+
+@pytest.mark.parametrize("wall_mode", [COULOMB, LJ, DYNAMIC])
+def test_wall_load_is_the_reaction_of_the_fluid_acceleration(wall_mode):
+    """Newton's third law on a fluid–wall pair: the load on the wall particle is −m_f·a_f (no
+    gravity here), with pressure, laminar viscosity and the repulsion all in the pair."""
+    acc, _, _, _, load = rates([[0.0, 0.004], [0.0, 0.0]], [[0.3, -0.5], [0.0, 0.0]], [1002, 1000], [300, 500],
+                               [0, 1], nu=1e-3, alpha=0.1, wall_mode=wall_mode, strength=2e-4, r0=0.005,
+                               with_load=True)
+    assert np.allclose(load[1], -0.1 * acc[0], rtol=1e-14, atol=0) and np.any(load[1] != 0)
+    assert np.all(load[0] == 0)  # fluid particles carry no load

@@ -7,10 +7,10 @@ floating point (rounding is monotone); tolerance 1e-15 relative covers the one r
 import numpy as np
 import pytest
 
-from sloshsph.config import resolve_case
 from sloshsph.engine import Engine, adaptive_dt
-from sloshsph.integrators import INTEGRATORS
 from sloshsph.physics.rates import compute_rates
+from sloshsph.setup import resolve_case
+from sloshsph.simulation import build_parts
 
 
 @pytest.mark.parametrize("name, overrides", [
@@ -20,29 +20,24 @@ from sloshsph.physics.rates import compute_rates
 ])
 def test_folded_time_step_equals_the_per_particle_minimum(name, overrides):
     case = resolve_case(name, ["output.snapshots=false", "output.plots=false", *overrides])
-    e = Engine(case)
-    assert e._fold_dt and e.mu_max.size == 0  # uniform h: no μ_max array
-    integrator = INTEGRATORS[case.time.integrator](e)
+    parts = build_parts(case)
+    e = parts.engine
+    assert e._fold_dt and e.rates_now.mu_max.size == 0  # uniform h: no μ_max array
     t = 0.0
     for _ in range(40):  # a moving state with approaching pairs
-        t += integrator.step(t)
+        t += parts.integrator.step(parts.state, e.particles, e, t)
     e.evaluate()
     folded = e.time_step()
-    s = e.state
-    sph = case.sph
+    s, r = e.particles, e.rates_now
     mu = np.zeros(s.n)
-    acc, drho = np.zeros_like(e.acc), np.zeros_like(e.drho)
-    compute_rates(s.x, s.v, e.v_visc, s.rho, s.p, e.c, s.m, s.h, s.kind, *e.grid.arrays(),
-                  e.kernel.kid, e.kernel.support, sph.symmetrization == "max",
-                  sph.artificial_viscosity.alpha, sph.artificial_viscosity.beta, e.nu,
-                  sph.xsph, e.diffusion, e.delta, e.c0, e.rho0, e.b, e.gamma, e.gx, e.gy,
-                  e.boundary.mode, e.wall_strength, e.wall_r0, e.lj_p1, e.lj_p2,
-                  acc, drho, e.dx_xsph.copy(), mu, work=np.zeros((s.n, 2)))
+    acc, drho = np.zeros_like(r.acc), np.zeros_like(r.drho)
+    compute_rates(s.x, s.v, e.viscous_velocity(), s.rho, s.p, r.c, s.m, s.h, s.kind, e.grid, e.constants,
+                  e.gravity, case.derived.law, acc, drho, r.dx_xsph.copy(), mu, work=np.zeros((s.n, 2)))
     assert np.max(mu) > 0  # pairs approach: the viscous limit is not trivial
-    reference = adaptive_dt(acc, s.h, e.c, mu, s.kind, case.time.cfl, e.nu)
+    reference = adaptive_dt(acc, s.h, r.c, mu, s.kind, case.time.cfl, case.derived.nu)
     assert folded == pytest.approx(reference, rel=1e-15)
 
 
 def test_variable_h_keeps_the_per_particle_array():
     e = Engine(resolve_case("dam-break-koshizuka", ["sph.variable_h=true"]))
-    assert not e._fold_dt and e.mu_max.size == e.state.n
+    assert not e._fold_dt and e.rates_now.mu_max.size == e.particles.n

@@ -11,47 +11,68 @@ charges q = 5 and r0 = 5 mm but its units are loose; to make one set of constant
 every scale and resolution we write ``K·q_f·q_w = k_c·U²·(1 + 1/Re_dx)·r0`` with the
 velocity scale ``U = c0/10`` (the maximum flow speed the sound speed was chosen for,
 Monaghan 1994), the cell Reynolds number ``Re_dx = U·dx/ν`` (see
-:func:`sloshsph.boundaries.load_scale`; it matters only for creeping flows) and
-``r0`` from :func:`default_cutoff` (dx/2 for the thesis' virtual particles).
-``k_c`` (``sph.coulomb.strength``) is then dimensionless, and the gap at which one wall
-particle holds a given pressure is the same fraction of dx at every resolution and scale.
+:meth:`sloshsph.boundaries.treatment.WallScales.load_scale`; it matters only for creeping
+flows) and ``r0`` from :func:`~sloshsph.boundaries.treatment.default_cutoff` (dx/2 for the
+thesis' virtual particles).  ``k_c`` (``sph.coulomb.strength``) is then dimensionless, and the
+gap at which one wall particle holds a given pressure is the same fraction of dx at every
+resolution and scale.  The particles' pressure is extrapolated from the fluid unless
+``sph.wall_pressure = "zero"`` (the thesis' virtual particles).
 """
 
+from typing import NamedTuple, Union
+
 from numba import njit
+from pydantic import Field
+
+from ..physics.repulsion import register_law
+from ..options import Auto, Positive, Section
+from .treatment import WallTreatment, default_cutoff
 
 
-def default_cutoff(case) -> float:
-    """r0 [m] when ``cutoff = "auto"``.
-
-    Zero-pressure virtual particles (the thesis): r0 = dx/2, the initial fluid–wall distance
-    (the thesis used 5 mm at dx ≈ 10 mm).  Walls with a pressure: r0 = 0.75·Δx_vp — the fluid
-    starts Δx_vp from the first layer (no force at rest), while a particle squeezed between
-    two wall particles (Δx_vp/2 from each) still meets the repulsion: with r0 = Δx_vp/2 that
-    gap had no barrier and a Kishev impact pushed one particle through.
-    """
-    if case.walls_have_pressure():
-        return 0.75 * case.boundary_spacing()
-    return 0.5 * case.particles.dx
-
-MODE = 0
-
-
-def resolve(case):
-    """Return ``(kqq [m³/s²], r0 [m])`` of a case."""
-    cfg = case.sph.coulomb
-    r0 = default_cutoff(case) if cfg.cutoff == "auto" else float(cfg.cutoff)
-    if cfg.constant == "auto":
-        from . import load_scale
-
-        kqq = cfg.strength * load_scale(case) * r0
-    else:
-        kqq = float(cfg.constant) * cfg.charge_fluid * cfg.charge_wall
-    return kqq, r0
+class CoulombLaw(NamedTuple):
+    kqq: float  # K·q_f·q_w [m³/s²]
+    r0: float  # cut-off [m]
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
-def coulomb_factor(r, r0, kqq):
+def coulomb_factor(law, r):
     """Scalar s with a_i += s·x_ij: ``K·q_f·q_w / r³`` for r < r0, else 0."""
-    if r >= r0 or r <= 0.0:
+    if r >= law.r0 or r <= 0.0:
         return 0.0
-    return kqq / (r * r * r)
+    return law.kqq / (r * r * r)
+
+
+register_law(CoulombLaw, coulomb_factor)
+
+
+class Options(Section):
+    """[sph.coulomb]: the Coulomb repulsion of the thesis, a = K·q_f·q_w / r² along x_ij/r, for r < r0."""
+
+    strength: float = Field(
+        0.2, gt=0, description="non-dimensional strength k_c: K·q_f·q_w = k_c·U²·(1 + ν/(U·dx))·r0, "
+        'U = c0/10, when constant = "auto" — one value for every case and resolution')
+    constant: Union[Auto, Positive] = Field(
+        "auto", description="Coulomb constant K [m³/s² per charge²], or auto (from strength)")
+    charge_fluid: float = Field(5.0, gt=0, description="charge q_f of fluid particles [-] (thesis: 5)")
+    charge_wall: float = Field(5.0, gt=0, description="charge q_w of wall particles [-] (thesis: 5)")
+    cutoff: Union[Auto, Positive] = Field(
+        "auto", description='cut-off distance r0 [m]; "auto": dx/2 for zero-pressure walls (the thesis), '
+        "0.75·Δx_vp for walls with a pressure")
+
+
+class Coulomb(WallTreatment):
+    name = "coulomb"
+    reference = "the thesis (SPH-Coulomb)"
+    Options = Options  # its constants: [sph.coulomb]
+
+    def law(self, scales, placement, sph) -> CoulombLaw:
+        cfg = getattr(sph, self.name)
+        r0 = default_cutoff(self, scales.dx, placement, sph) if cfg.cutoff == "auto" else float(cfg.cutoff)
+        if cfg.constant == "auto":
+            kqq = cfg.strength * scales.load_scale() * r0
+        else:
+            kqq = float(cfg.constant) * cfg.charge_fluid * cfg.charge_wall
+        return CoulombLaw(float(kqq), float(r0))
+
+
+TREATMENT = Coulomb()

@@ -20,56 +20,56 @@ from numba import njit, prange
 
 from ..kernels import kernel_w_dw, pair_smoothing_length
 from ..neighbors import row_slice
-
-FLUID = 0
+from ..state import FLUID
+from ..vectors import row, set_row, vadd, vdiv, vdot, vscale, vsub, vzero
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def extrapolate_wall_pressure(x, v, rho, p, h, kind, wall_acc, v_visc, no_slip, cell_of, cell_start, order, ncx,
-                              ncy, reach, kid, support, symmetrize_max, gx, gy, rho0, b, gamma):
+def extrapolate_wall_pressure(x, v, rho, p, h, kind, wall_acc, v_visc, no_slip, cell_of, cell_start, order, like,
+                              reach, kid, support, symmetrize_max, gravity, rho0, b, gamma):
     """Set ``p``, ``rho`` and the viscous velocity ``v_visc`` of every wall particle from its
     fluid neighbours (in place); fluid particles get ``v_visc = v``."""
     n = x.shape[0]
+    dim = len(like)
     support2 = support * support
     for i in prange(n):
-        v_visc[i, 0] = v[i, 0]
-        v_visc[i, 1] = v[i, 1]
+        v_i = row(v, i, like)
+        set_row(v_visc, i, v_i)
         if kind[i] == FLUID:
             continue
+        x_i = row(x, i, like)
         sum_w = 0.0
-        sum_vx = 0.0
-        sum_vy = 0.0
         sum_pw = 0.0
-        sum_rx = 0.0
-        sum_ry = 0.0
-        for row in range(2 * reach + 1):
-            start, stop = row_slice(cell_of[i], row, ncx, ncy, cell_start, reach)
+        sum_v = vzero(like)
+        sum_r = vzero(like)
+        for part in range(2 * reach + 1):
+            start, stop = row_slice(cell_of[i], part, like[0], like[1], cell_start, reach)
             for k in range(start, stop):
                 j = order[k]
                 if kind[j] != FLUID:
                     continue
-                dx = x[i, 0] - x[j, 0]
-                dy = x[i, 1] - x[j, 1]
-                r2 = dx * dx + dy * dy
+                xij = vsub(x_i, row(x, j, like))
+                r2 = vdot(xij, xij)
                 hij = pair_smoothing_length(h[i], h[j], symmetrize_max)
                 if r2 >= support2 * hij * hij:
                     continue
-                w, _ = kernel_w_dw(kid, math.sqrt(r2), hij)
+                w, _ = kernel_w_dw(kid, math.sqrt(r2), hij, dim)
                 sum_w += w
                 sum_pw += p[j] * w
-                sum_rx += rho[j] * dx * w
-                sum_ry += rho[j] * dy * w
-                sum_vx += v[j, 0] * w
-                sum_vy += v[j, 1] * w
+                sum_r = vadd(sum_r, vscale(w, vscale(rho[j], xij)))
+                sum_v = vadd(sum_v, vscale(w, row(v, j, like)))
         if sum_w > 0.0:
-            pw = (sum_pw + (gx - wall_acc[i, 0]) * sum_rx + (gy - wall_acc[i, 1]) * sum_ry) / sum_w
+            g_rel = vsub(gravity, row(wall_acc, i, like))
+            pw = sum_pw
+            for d in range(dim):  # (Σp W + (g − a)_x Σρx W) + (g − a)_y Σρy W, in this order
+                pw += g_rel[d] * sum_r[d]
+            pw = pw / sum_w
             if pw < -0.99 * b:
                 pw = -0.99 * b
             p[i] = pw
             rho[i] = rho0 * (1.0 + pw / b) ** (1.0 / gamma)
             if no_slip:
-                v_visc[i, 0] = 2.0 * v[i, 0] - sum_vx / sum_w
-                v_visc[i, 1] = 2.0 * v[i, 1] - sum_vy / sum_w
+                set_row(v_visc, i, vsub(vscale(2.0, v_i), vdiv(sum_v, sum_w)))
         else:
             p[i] = 0.0
             rho[i] = rho0

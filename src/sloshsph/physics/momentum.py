@@ -1,46 +1,54 @@
-"""Momentum terms of one pair; each returns the scalar that multiplies a vector."""
+"""Momentum terms of one pair, written once: the pair loop, its gather reference and the
+wall-force series all call these (Numba inlines them).  Each returns the scalar factor that
+multiplies a vector; ``x_ij = x_i − x_j``, ``v_ij = v_i − v_j``, ``F = (1/r)·dW/dr`` so that
+``∇_i W_ij = F·x_ij``.
+
+    dv_i/dt = −Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij + Σ_j m_j λ_ij v_ij + g  [+ walls]
+"""
 
 from numba import njit
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
-def pressure_term(p_i, rho_i, p_j, rho_j):
-    """``p_i/ρ_i² + p_j/ρ_j²`` of the symmetric pressure gradient (Monaghan 1992).
-
-    The acceleration is ``−Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij``.
-    """
-    return pressure_over_rho2(p_i, rho_i) + pressure_over_rho2(p_j, rho_j)
-
-
-@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def pressure_over_rho2(p, rho):
-    """``p/ρ²``: one particle's half of :func:`pressure_term`."""
+    """``p/ρ²``: one particle's half of the symmetric pressure gradient (Monaghan 1992)."""
     return p / (rho * rho)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
-def artificial_viscosity(vdotx, r2, hij, eta2, c_mean, rho_mean, alpha, beta):
-    """Monaghan (1992) artificial viscosity Π_ij, and μ_ij for the time-step limit.
-
-    ``μ_ij = h·v_ij·x_ij/(r² + η²)``; ``Π_ij = (−α·c̄·μ + β·μ²)/ρ̄`` when the pair approaches
-    (``v_ij·x_ij < 0``), else 0.
-    """
-    mu = hij * vdotx / (r2 + eta2)
-    if vdotx < 0.0:
-        return (-alpha * c_mean * mu + beta * mu * mu) / rho_mean, mu
-    return 0.0, mu
+def viscosity_mu(h_ij, vdotx, inv_r2eta):
+    """μ_ij = h·v_ij·x_ij/(r² + η²) (Monaghan 1992), ``inv_r2eta`` = 1/(r² + η²), η² = 0.01h²;
+    its largest magnitude also bounds the time step."""
+    return h_ij * vdotx * inv_r2eta
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
-def laminar_viscosity(m_j, rho_i, rho_j, nu, xdotgrad, r2, eta2):
-    """Laminar viscosity of Morris et al. (1997), in the form of Lo & Shao (2002).
-
-    Returns the factor multiplying ``v_ij``: ``m_j·4ν·(x_ij·∇_i W_ij)/((ρ_i + ρ_j)(r² + η²))``.
-    """
-    return m_j * 4.0 * nu * xdotgrad / ((rho_i + rho_j) * (r2 + eta2))
+def artificial_viscosity(mu, c_sum, rho_sum, alpha, beta):
+    """Π_ij of Monaghan (1992): (−α·c̄_ij·μ_ij + β·μ_ij²)/ρ̄_ij when the pair approaches
+    (μ_ij < 0), else 0 — written from the sums ``c_i + c_j`` and ``ρ_i + ρ_j`` and without a
+    branch on the sign (in disordered flow it is random): with μ⁻ = min(μ, 0),
+    Π = (−α·(c_i + c_j)·μ⁻ + 2β·μ⁻²)/(ρ_i + ρ_j)."""
+    mu_in = min(mu, 0.0)
+    return (-alpha * c_sum * mu_in + 2.0 * beta * mu_in * mu_in) / rho_sum
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
-def xsph_term(m_j, rho_i, rho_j, w):
-    """XSPH weight ``(m_j/ρ̄_ij)·W_ij`` (Monaghan 1989): dx_i/dt = v_i − ε Σ_j weight·v_ij."""
-    return m_j / (0.5 * (rho_i + rho_j)) * w
+def pressure_factor(P_i, P_j, visc):
+    """``p_i/ρ_i² + p_j/ρ_j² + Π_ij`` (from P = p/ρ², :func:`pressure_over_rho2`): particle i
+    receives −m_j·factor·∇_i W_ij, particle j the opposite share m_i·factor·∇_i W_ij."""
+    return P_i + P_j + visc
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
+def laminar_factor(nu, F, r2, inv_r2eta, rho_sum):
+    """λ_ij of the laminar viscosity of Morris et al. (1997) in the form of Lo & Shao (2002):
+    ``4ν·(x_ij·∇_i W_ij)/((ρ_i + ρ_j)(r² + η²))``, x_ij·∇_i W_ij = F·r²; particle i receives
+    m_j·λ_ij·v_ij (with a wall's no-slip image velocity in v_ij where it has one)."""
+    return 4.0 * nu * F * r2 * inv_r2eta / rho_sum
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
+def xsph_weight(eps, w, rho_sum):
+    """ε·W_ij/ρ̄_ij of XSPH (Monaghan 1989): δx_i = −ε Σ_j (m_j/ρ̄_ij)·v_ij·W_ij, so particle i
+    receives −m_j·weight·v_ij."""
+    return eps * w / (0.5 * rho_sum)

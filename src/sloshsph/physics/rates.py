@@ -1,259 +1,330 @@
-"""The fused pair loop: every rate of every particle in one pass over its neighbours.
+"""The rates of every particle: the production pair loop, its gather reference, and the wall
+loads, all built from the same pair functions.
 
-For each destination particle ``i`` (in parallel, writing only ``out[i]``) the loop visits
-the source particles ``j`` of the 3 × 3 block of cells around it and adds, per pair, the
-terms documented in :mod:`sloshsph.physics.momentum`, :mod:`sloshsph.physics.continuity`
-and the wall modules:
+Per pair (``i`` destination, ``j`` source, ``x_ij = x_i − x_j``, ``∇_i W_ij = F·x_ij``) the
+terms of :mod:`sloshsph.physics.momentum`, :mod:`sloshsph.physics.continuity` and the wall
+treatment's law (:mod:`sloshsph.physics.repulsion`) give
 
     dρ_i/dt = Σ_j m_j v_ij·∇_i W_ij  [+ δ-SPH diffusion, fluid pairs]
-    dv_i/dt = −Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij
-              + Σ_j m_j 4ν (x_ij·∇_i W_ij)/((ρ_i+ρ_j)(r²+η²)) v_ij + g  [+ wall repulsion]
+    dv_i/dt = −Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij + Σ_j m_j λ_ij v_ij + g
+              [+ s(r)·x_ij from wall particles]
     δx_i    = −ε Σ_j (m_j/ρ̄_ij) v_ij W_ij                     (XSPH velocity correction)
 
-Wall particles are ordinary neighbours (with the wall velocity and their own pressure).  With
-dynamic walls they also get dρ/dt from their fluid neighbours; with repulsive walls (Coulomb,
-Lennard-Jones) fluid–wall pairs closer than r0 add the repulsion; generalized (Adami) walls
-add nothing — their extrapolated pressure alone holds the fluid.
-The pair smoothing length is the mean or the maximum of h_i and h_j.
+Wall particles are ordinary neighbours (with the wall velocity, their own pressure, and in
+the laminar term their no-slip image velocity ``v_visc``).  Walls whose density follows the
+continuity equation (dynamic walls) also get dρ/dt from their fluid neighbours.  The pair
+functions (:func:`fluid_pair`, :func:`fluid_from_wall`, :func:`wall_from_fluid`) are the only
+place where these terms are combined: the production loop (:func:`compute_rates`), the gather
+form it is tested against (:func:`compute_rates_gather`) and the force series on the walls
+(:func:`wall_loads`) call them, and Numba inlines them.
+
+Vectors are tuples of the space's dimension (:mod:`sloshsph.vectors`); the dimension comes
+from the grid's cell counts.  The traversal of the production loop (each pair once, in
+coloured strips of cell columns) is the 2D grid's; the pair functions are not.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import get_num_threads, njit, prange
 
-from ..boundaries.dynamic import MODE as DYNAMIC
-from ..boundaries.repulsion import repulsion_factor
-from ..kernels import kernel_w_dw, kernel_w_dw_inv, kernel_w_f_inv, pair_smoothing_length
+from ..kernels import kernel_w_dw, kernel_w_f_inv, pair_smoothing_length
 from ..neighbors import row_slice
-from .continuity import continuity_term, density_diffusion_term, hydrostatic_density_difference
-from .momentum import artificial_viscosity, laminar_viscosity, pressure_over_rho2, pressure_term, xsph_term
+from ..state import FLUID
+from ..vectors import add_row, row, set_row, sub_row, vadd, vdot, vscale, vsub, vzero
+from .continuity import continuity_rate, diffusion_factor, hydrostatic_differences
+from .momentum import (artificial_viscosity, laminar_factor, pressure_factor, pressure_over_rho2,
+                       viscosity_mu, xsph_weight)
+from .repulsion import repulsion
 
-FLUID = 0
 DIFFUSION_NONE, DIFFUSION_MOLTENI, DIFFUSION_FOURTAKAS = 0, 1, 2
+DIFFUSION = {"none": DIFFUSION_NONE, "molteni": DIFFUSION_MOLTENI, "fourtakas": DIFFUSION_FOURTAKAS}
 
 
-@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind,
-                  cell_of, cell_start, order, ncx, ncy, reach,
-                  kid, support, symmetrize_max,
-                  alpha, beta, nu, eps_xsph,
-                  diffusion, delta, c0, rho0, b, gamma, gx, gy,
-                  wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
-                  acc, drho, dx_xsph, mu_max):
-    """The reference form of :func:`compute_rates`: every particle gathers from all its
-    neighbours (each pair evaluated twice).  The tests check the pair loop against it.
+class PairConstants(NamedTuple):
+    """The constants every pair function reads (one record instead of ~30 arguments).
 
-    Fill ``acc`` (N, 2) [m/s²], ``drho`` [kg/m³/s], ``dx_xsph`` (N, 2) [m/s] and ``mu_max``.
+    kid, support2 : the kernel (:mod:`sloshsph.kernels`) and its squared support in units of h
+    symmetrize_max : h_ij = max(h_i, h_j) (the thesis' SMCS), else the mean
+    uniform_h : every particle has the same h (the loop then uses one 1/h)
+    alpha, beta : artificial viscosity (Monaghan 1992)
+    nu : kinematic viscosity of the laminar term [m²/s] (0: off)
+    eps_xsph : XSPH ε (0: off)
+    diffusion, delta_c0 : δ-SPH variant (DIFFUSION_*) and δ·c0 [m/s]
+    rho0_over_b, rho0, inv_gamma : ρ0/B [s²/m²], ρ0 [kg/m³], 1/γ (Fourtakas' hydrostatic part)
+    wall_continuity : wall particles integrate their density (dynamic walls)
 
-    ``mu_max[i]`` is max_j |h·v_ij·x_ij/(r² + η²)| (for the CFL limit of Monaghan 1992).
-    ``v_visc`` is the velocity the laminar term sees (the wall's no-slip image velocity for
-    wall particles, ``v`` otherwise).
-    ``acc`` includes gravity ``(gx, gy)`` and the wall repulsion for fluid particles; wall
-    particles get zero acceleration (their motion is prescribed).
+    The gravity vector travels beside it, as a tuple of its own: Numba's parallel loops cannot
+    take a tuple that sits inside a named tuple.
     """
-    n = x.shape[0]
-    support2 = support * support
-    inv_gamma = 1.0 / gamma
-    has_xsph = dx_xsph.shape[0] > 0  # empty: no XSPH
-    keep_mu = mu_max.shape[0] > 0  # empty: not wanted
-    for i in prange(n):
-        fluid_i = kind[i] == FLUID
-        ax = 0.0
-        ay = 0.0
-        dri = 0.0
-        xsx = 0.0
-        xsy = 0.0
-        mui = 0.0
-        if not fluid_i and wall_mode != DYNAMIC:
-            acc[i, 0] = 0.0
-            acc[i, 1] = 0.0
-            drho[i] = 0.0
-            if has_xsph:
-                dx_xsph[i, 0] = 0.0
-                dx_xsph[i, 1] = 0.0
-            if keep_mu:
-                mu_max[i] = 0.0
-            continue
-        xi = x[i, 0]
-        yi = x[i, 1]
-        vxi = v[i, 0]
-        vyi = v[i, 1]
-        rhoi = rho[i]
-        pi_ = p[i]
-        ci = c[i]
-        hi = h[i]
-        for row in range(2 * reach + 1):
-            start, stop = row_slice(cell_of[i], row, ncx, ncy, cell_start, reach)
-            for k in range(start, stop):
-                j = order[k]
-                if j == i:
-                    continue
-                dx = xi - x[j, 0]
-                dy = yi - x[j, 1]
-                r2 = dx * dx + dy * dy
-                hij = pair_smoothing_length(hi, h[j], symmetrize_max)
-                if r2 >= support2 * hij * hij or r2 == 0.0:
-                    continue
-                fluid_j = kind[j] == FLUID
-                r = math.sqrt(r2)
-                w, dwdr = kernel_w_dw_inv(kid, r, 1.0 / hij)
-                dwdr_r = dwdr / r
-                gradx = dwdr_r * dx
-                grady = dwdr_r * dy
-                dvx = vxi - v[j, 0]
-                dvy = vyi - v[j, 1]
-                mj = m[j]
-                rhoj = rho[j]
-                if not fluid_i:
-                    # dynamic wall particle: continuity from fluid neighbours only
-                    if fluid_j:
-                        dri += continuity_term(mj, dvx, dvy, gradx, grady)
-                    continue
-                eta2 = 0.01 * hij * hij
-                vdotx = dvx * dx + dvy * dy
-                dri += continuity_term(mj, dvx, dvy, gradx, grady)
-                pij = pressure_term(pi_, rhoi, p[j], rhoj)
-                visc, mu = artificial_viscosity(vdotx, r2, hij, eta2, 0.5 * (ci + c[j]),
-                                                0.5 * (rhoi + rhoj), alpha, beta)
-                if abs(mu) > mui:
-                    mui = abs(mu)
-                scale = mj * (pij + visc)
-                ax -= scale * gradx
-                ay -= scale * grady
-                if nu > 0.0:
-                    lam = laminar_viscosity(mj, rhoi, rhoj, nu, dx * gradx + dy * grady, r2, eta2)
-                    ax += lam * (vxi - v_visc[j, 0])
-                    ay += lam * (vyi - v_visc[j, 1])
-                if eps_xsph > 0.0:
-                    wx = xsph_term(mj, rhoi, rhoj, w)
-                    xsx -= eps_xsph * wx * dvx
-                    xsy -= eps_xsph * wx * dvy
-                if fluid_j:
-                    if diffusion != DIFFUSION_NONE:
-                        hydro = 0.0
-                        if diffusion == DIFFUSION_FOURTAKAS:
-                            # ρ^H_ji = ρ0{[1 + ρ0·g·(x_j − x_i)/B]^(1/γ) − 1}, g·x_ji = −g·x_ij
-                            hydro = hydrostatic_density_difference(-rho0 * (gx * dx + gy * dy) / b,
-                                                                   rho0, inv_gamma)
-                        dri += density_diffusion_term(rhoi, rhoj, mj, r, r2, dwdr, eta2, hij, c0,
-                                                      delta, hydro)
-                else:
-                    s = repulsion_factor(wall_mode, r, wall_r0, wall_strength, lj_p1, lj_p2)
-                    ax += s * dx
-                    ay += s * dy
-        if fluid_i:
-            acc[i, 0] = ax + gx
-            acc[i, 1] = ay + gy
-        else:
-            acc[i, 0] = 0.0
-            acc[i, 1] = 0.0
-        drho[i] = dri
-        if has_xsph:
-            dx_xsph[i, 0] = xsx
-            dx_xsph[i, 1] = xsy
-        if keep_mu:
-            mu_max[i] = mui
+
+    kid: int
+    support2: float
+    symmetrize_max: bool
+    uniform_h: bool
+    alpha: float
+    beta: float
+    nu: float
+    eps_xsph: float
+    diffusion: int
+    delta_c0: float
+    rho0_over_b: float
+    rho0: float
+    inv_gamma: float
+    wall_continuity: bool
 
 
-@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def summation_density(x, rho, m, h, kind, cell_of, cell_start, order, ncx, ncy, reach,
-                      kid, support, symmetrize_max, out):
-    """Shepard-normalised summation density of fluid particles (Colagrossi & Landrini 2003).
-
-    ``ρ_i = Σ_j m_j W_ij / Σ_j (m_j/ρ_j) W_ij`` over all neighbours including ``i`` and the
-    walls; the normalisation removes the kernel deficiency at the free surface and walls.
-    Wall entries are copied unchanged.
-    """
-    n = x.shape[0]
-    support2 = support * support
-    for i in prange(n):
-        if kind[i] != FLUID:
-            out[i] = rho[i]
-            continue
-        w0, _ = kernel_w_dw(kid, 0.0, h[i])
-        num = m[i] * w0
-        den = m[i] / rho[i] * w0
-        for row in range(2 * reach + 1):
-            start, stop = row_slice(cell_of[i], row, ncx, ncy, cell_start, reach)
-            for k in range(start, stop):
-                j = order[k]
-                if j == i:
-                    continue
-                dx = x[i, 0] - x[j, 0]
-                dy = x[i, 1] - x[j, 1]
-                r2 = dx * dx + dy * dy
-                hij = pair_smoothing_length(h[i], h[j], symmetrize_max)
-                if r2 >= support2 * hij * hij:
-                    continue
-                w, _ = kernel_w_dw(kid, math.sqrt(r2), hij)
-                num += m[j] * w
-                den += m[j] / rho[j] * w
-        out[i] = num / den
+# --------------------------------------------------------------------------------------------
+# one pair
+# --------------------------------------------------------------------------------------------
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
+def fluid_pair(m_i, m_j, V_i, V_j, rho_i, rho_j, P_i, P_j, xij, vij, F, w, r2, inv_r2eta, h_ij, visc,
+               k, gravity, series_1, series_2):
+    """Both shares of a fluid–fluid pair: ``(a_i, a_j, dρ_i, dρ_j, δx_i, δx_j)`` (vectors and
+    scalars), with P = p/ρ², V = m/ρ, Π = ``visc``, ``k`` the :class:`PairConstants` and the
+    ``gravity`` vector."""
+    grad = vscale(F, xij)
+    vdw = vdot(vij, grad)  # v_ij·∇_i W = v_ji·∇_j W
+    d_i = continuity_rate(m_j, vdw)
+    d_j = continuity_rate(m_i, vdw)
+    if k.diffusion != DIFFUSION_NONE:
+        hydro = 0.0
+        hydro_j = 0.0
+        if k.diffusion == DIFFUSION_FOURTAKAS:
+            # ρ^H_ji for i and ρ^H_ij for j; g·x_ji = −g·x_ij
+            hydro, hydro_j = hydrostatic_differences(-k.rho0_over_b * vdot(gravity, xij), k.rho0,
+                                                     k.inv_gamma, series_1, series_2)
+        dd = diffusion_factor(k.delta_c0, h_ij, F, r2, inv_r2eta)
+        drh = rho_j - rho_i
+        d_i += dd * V_j * (drh - hydro)
+        d_j += dd * V_i * (-drh - hydro_j)
+    scale = pressure_factor(P_i, P_j, visc)
+    a_i = vscale(-m_j * scale, grad)
+    a_j = vscale(m_i * scale, grad)
+    rho_sum = rho_i + rho_j
+    if k.nu > 0.0:
+        lam = laminar_factor(k.nu, F, r2, inv_r2eta, rho_sum)
+        a_i = vadd(a_i, vscale(m_j * lam, vij))
+        a_j = vsub(a_j, vscale(m_i * lam, vij))
+    xs_i = vzero(xij)
+    xs_j = vzero(xij)
+    if k.eps_xsph > 0.0:
+        wx = xsph_weight(k.eps_xsph, w, rho_sum)
+        xs_i = vscale(-(m_j * wx), vij)
+        xs_j = vscale(m_i * wx, vij)
+    return a_i, a_j, d_i, d_j, xs_i, xs_j
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
-def _one_side(partner, fb, rhob, Pb, vbx, vby, sx, sy, dvx, dvy, F, w, r, r2, inv_r2eta, hij, visc_pi,
-              prm):
-    """What particle ``b`` of a pair receives from its partner ``a``: (acc x, acc y, dρ/dt,
-    XSPH x, XSPH y) — the terms the gather form adds to ``b`` for neighbour ``a``, from
-    precomputed per-particle P = p/ρ² and V = m/ρ.  ``(sx, sy)`` = x_b − x_a,
-    ``(dvx, dvy)`` = v_b − v_a, ∇_b W = F·(sx, sy), ``inv_r2eta`` = 1/(r² + η²),
-    ``va_visc`` the partner's no-slip image velocity.  ``partner`` = (fa, dyn_a, m_a, ρ_a,
-    P_a, V_a, va_visc_x, va_visc_y) and ``prm`` the loop's constants are tuples (Numba inlines
-    functions of at most ~30 arguments)."""
-    fa, dyn_a, ma, rhoa, Pa, Va, va_visc_x, va_visc_y = partner
-    (nu, eps_xsph, diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
-     wall_mode, wall_strength, wall_r0, lj_p1, lj_p2) = prm
-    ax = 0.0
-    ay = 0.0
-    dr = 0.0
-    xsx = 0.0
-    xsy = 0.0
-    gradx = F * sx
-    grady = F * sy
-    if not fb:
-        # dynamic wall particle: continuity from fluid neighbours only
-        if dyn_a and fa:
-            dr = continuity_term(ma, dvx, dvy, gradx, grady)
-        return ax, ay, dr, xsx, xsy
-    dr = continuity_term(ma, dvx, dvy, gradx, grady)
-    scale = ma * (Pb + Pa + visc_pi)
-    ax = -scale * gradx
-    ay = -scale * grady
-    if nu > 0.0:
-        # Morris et al. (1997) / Lo & Shao (2002): m_a·4ν(x_ba·∇_b W)/((ρ_b + ρ_a)(r² + η²))·v_ba
-        lam = ma * 4.0 * nu * F * r2 * inv_r2eta / (rhob + rhoa)
-        ax += lam * (vbx - va_visc_x)
-        ay += lam * (vby - va_visc_y)
-    if eps_xsph > 0.0:
-        wx = xsph_term(ma, rhob, rhoa, w)
-        xsx = -eps_xsph * wx * dvx
-        xsy = -eps_xsph * wx * dvy
-    if fa:
-        if diffusion != DIFFUSION_NONE:
-            hydro = 0.0
-            if diffusion == DIFFUSION_FOURTAKAS:
-                # ρ^H_ab = ρ0{[1 + ρ0·g·(x_a − x_b)/B]^(1/γ) − 1}, g·x_ab = −g·(sx, sy)
-                hydro = hydrostatic_density_difference(-rho0_over_b * (gx * sx + gy * sy), rho0, inv_gamma)
-            # Molteni & Colagrossi (2009): 2δhc0·V_a·[(ρ_a − ρ_b) − ρ^H_ab]·(−r·dW/dr)/(r² + η²)
-            dr += 2.0 * delta_c0 * hij * Va * ((rhoa - rhob) - hydro) * (-F * r2) * inv_r2eta
+def fluid_from_wall(m_w, rho_f, rho_w, P_f, P_w, x_fw, v_fw, v_visc_fw, F, w, r, r2, inv_r2eta, visc,
+                    law, k):
+    """What fluid particle f receives from wall particle w: ``(a_f, dρ_f, δx_f)``.
+
+    ``x_fw`` = x_f − x_w, ``v_fw`` = v_f − v_w, ``v_visc_fw`` = v_f − (the wall's velocity in the
+    laminar term: its no-slip image where it has one).  The same terms as a fluid neighbour
+    (with the wall's pressure), no δ-SPH diffusion, plus the treatment's repulsion
+    ``s(r)·x_fw``.  The force on the wall particle is −m_f·a_f (Newton's third law)."""
+    grad = vscale(F, x_fw)
+    d = continuity_rate(m_w, vdot(v_fw, grad))
+    a = vscale(-m_w * pressure_factor(P_f, P_w, visc), grad)
+    if k.nu > 0.0:
+        a = vadd(a, vscale(m_w * laminar_factor(k.nu, F, r2, inv_r2eta, rho_f + rho_w), v_visc_fw))
+    xs = vzero(x_fw)
+    if k.eps_xsph > 0.0:
+        xs = vscale(-(m_w * xsph_weight(k.eps_xsph, w, rho_f + rho_w)), v_fw)
+    a = vadd(a, vscale(repulsion(law, r), x_fw))
+    return a, d, xs
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
+def wall_from_fluid(m_f, x_wf, v_wf, F):
+    """dρ_w/dt share of a wall particle that integrates its density (dynamic walls, Crespo et
+    al. 2007) from fluid particle f: m_f·v_wf·∇_w W."""
+    return continuity_rate(m_f, vdot(v_wf, vscale(F, x_wf)))
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
+def _pair_kernel(x_i, x_j, h_i, h_j, inv_h0, h0, k, dim):
+    """``(xij, r2, h_ij, inv_h, inside)`` of a pair: its separation and smoothing length, and
+    whether it lies inside the support (and is not one particle twice)."""
+    xij = vsub(x_i, x_j)
+    r2 = vdot(xij, xij)
+    if k.uniform_h:
+        h_ij = h0
+        inv_h = inv_h0
     else:
-        f = repulsion_factor(wall_mode, r, wall_r0, wall_strength, lj_p1, lj_p2)
-        ax += f * sx
-        ay += f * sy
-    return ax, ay, dr, xsx, xsy
+        h_ij = pair_smoothing_length(h_i, h_j, k.symmetrize_max)
+        inv_h = 1.0 / h_ij
+    inside = not (r2 >= k.support2 * h_ij * h_ij or r2 == 0.0)
+    return xij, r2, h_ij, inv_h, inside
 
 
+# --------------------------------------------------------------------------------------------
+# the gather form: every particle sums over all its neighbours (each pair evaluated twice)
+# --------------------------------------------------------------------------------------------
+@njit(cache=True, error_model="numpy", fastmath=True)
+def _wall_load(wall, x, v, v_visc, rho, c, m, h, kind, P, cell_start, order, like, reach, k, law, h0, inv_h0,
+               cell):
+    """The force of the fluid on wall particle ``wall`` [N per metre of depth in 2D], gathered
+    over its fluid neighbours: Σ_f −m_f·a_f(from the wall), with the pair seen from the fluid."""
+    dim = len(like)
+    load = vzero(like)
+    x_w = row(x, wall, like)
+    v_w = row(v, wall, like)
+    vv_w = row(v_visc, wall, like)
+    for part in range(2 * reach + 1):
+        start, stop = row_slice(cell, part, like[0], like[1], cell_start, reach)
+        for kk in range(start, stop):
+            j = order[kk]
+            if kind[j] != FLUID:
+                continue
+            x_fw, r2, h_ij, inv_h, inside = _pair_kernel(row(x, j, like), x_w, h[j], h[wall], inv_h0, h0, k, dim)
+            if not inside:
+                continue
+            r = math.sqrt(r2)
+            w, F = kernel_w_f_inv(k.kid, r, inv_h, dim)
+            v_f = row(v, j, like)
+            v_fw = vsub(v_f, v_w)
+            inv_r2eta = 1.0 / (r2 + 0.01 * h_ij * h_ij)
+            visc = artificial_viscosity(viscosity_mu(h_ij, vdot(v_fw, x_fw), inv_r2eta), c[j] + c[wall],
+                                        rho[j] + rho[wall], k.alpha, k.beta)
+            a, _, _ = fluid_from_wall(m[wall], rho[j], rho[wall], P[j], P[wall], x_fw, v_fw, vsub(v_f, vv_w), F, w,
+                                      r, r2, inv_r2eta, visc, law, k)
+            load = vsub(load, vscale(m[j], a))
+    return load
+
+
+@njit(cache=True, error_model="numpy", fastmath=True)
+def _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell, cell_start, order, like, reach, k, gravity,
+                     law, h0, inv_h0, series_1, series_2):
+    """What particle ``i`` gathers from all its neighbours: ``(a_i, dρ_i, δx_i, μ_max,i)``;
+    zero acceleration for a wall particle, dρ/dt for one that integrates its density."""
+    dim = len(like)
+    a_i = vzero(like)
+    xs_i = vzero(like)
+    d_i = 0.0
+    mu_i = 0.0
+    x_i = row(x, i, like)
+    v_i = row(v, i, like)
+    fluid_i = kind[i] == FLUID
+    if not fluid_i and not k.wall_continuity:
+        return a_i, d_i, xs_i, mu_i
+    for part in range(2 * reach + 1):
+        start, stop = row_slice(cell, part, like[0], like[1], cell_start, reach)
+        for kk in range(start, stop):
+            j = order[kk]
+            if j == i:
+                continue
+            fluid_j = kind[j] == FLUID
+            if not fluid_i and not fluid_j:
+                continue
+            xij, r2, h_ij, inv_h, inside = _pair_kernel(x_i, row(x, j, like), h[i], h[j], inv_h0, h0, k, dim)
+            if not inside:
+                continue
+            r = math.sqrt(r2)
+            w, F = kernel_w_f_inv(k.kid, r, inv_h, dim)
+            vij = vsub(v_i, row(v, j, like))
+            if not fluid_i:
+                d_i += wall_from_fluid(m[j], xij, vij, F)
+                continue
+            inv_r2eta = 1.0 / (r2 + 0.01 * h_ij * h_ij)
+            mu = viscosity_mu(h_ij, vdot(vij, xij), inv_r2eta)
+            visc = artificial_viscosity(mu, c[i] + c[j], rho[i] + rho[j], k.alpha, k.beta)
+            mu_i = max(mu_i, abs(mu))
+            if fluid_j:
+                a, _, d, _, xs, _ = fluid_pair(m[i], m[j], m[i] / rho[i], m[j] / rho[j], rho[i], rho[j], P[i], P[j],
+                                               xij, vij, F, w, r2, inv_r2eta, h_ij, visc, k, gravity, series_1,
+                                               series_2)
+            else:
+                a, d, xs = fluid_from_wall(m[j], rho[i], rho[j], P[i], P[j], xij, vij,
+                                           vsub(v_i, row(v_visc, j, like)), F, w, r, r2, inv_r2eta, visc, law, k)
+            a_i = vadd(a_i, a)
+            d_i += d
+            xs_i = vadd(xs_i, xs)
+    if fluid_i:
+        a_i = vadd(a_i, gravity)
+    return a_i, d_i, xs_i, mu_i
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
+def _gather(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, like, reach, k, gravity, law,
+            acc, drho, dx_xsph, mu_max, load):
+    n = x.shape[0]
+    has_xsph = dx_xsph.shape[0] > 0  # empty: no XSPH
+    keep_mu = mu_max.shape[0] > 0
+    keep_load = load.shape[0] > 0
+    series_1 = 0.5 * (k.inv_gamma - 1.0)
+    series_2 = (k.inv_gamma - 1.0) * (k.inv_gamma - 2.0) / 6.0
+    P = np.empty(n)
+    for i in prange(n):
+        P[i] = pressure_over_rho2(p[i], rho[i])
+    h0 = h[0]
+    inv_h0 = 1.0 / h0
+    for i in prange(n):
+        a_i, d_i, xs_i, mu_i = _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell_of[i], cell_start,
+                                                order, like, reach, k, gravity, law, h0, inv_h0, series_1,
+                                                series_2)
+        set_row(acc, i, a_i)
+        drho[i] = d_i
+        if has_xsph:
+            set_row(dx_xsph, i, xs_i)
+        if keep_mu:
+            mu_max[i] = mu_i
+        if keep_load:
+            if kind[i] == FLUID:
+                set_row(load, i, vzero(like))
+            else:
+                set_row(load, i, _wall_load(i, x, v, v_visc, rho, c, m, h, kind, P, cell_start, order, like, reach,
+                                            k, law, h0, inv_h0, cell_of[i]))
+
+
+def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstants, gravity, law,
+                         acc, drho, dx_xsph, mu_max, load=None):
+    """The reference form of :func:`compute_rates`: every particle gathers from all its
+    neighbours (each pair evaluated twice).  The tests check the pair loop against it.
+
+    Fills ``acc`` (N, dim) [m/s², gravity included for fluid, zero for walls], ``drho``
+    [kg/m³/s], ``dx_xsph`` (N, dim) [m/s] (or empty: no XSPH), ``mu_max`` (max_j |μ_ij|, for the
+    CFL limit of Monaghan 1992; or empty) and, when given, ``load`` (N, dim): the force of the
+    fluid on each wall particle (zero for fluid) [N/m in 2D]."""
+    if load is None:
+        load = np.zeros((0, x.shape[1]))
+    _gather(x, v, v_visc, rho, p, c, m, h, kind, *grid.arrays(), constants, tuple(gravity), law, acc, drho, dx_xsph,
+            mu_max, load)
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
+def _wall_loads(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, like, reach, k, law, out):
+    n = x.shape[0]
+    P = np.empty(n)
+    for i in prange(n):
+        P[i] = pressure_over_rho2(p[i], rho[i])
+    h0 = h[0]
+    inv_h0 = 1.0 / h0
+    for i in prange(n):
+        if kind[i] == FLUID:
+            set_row(out, i, vzero(like))
+        else:
+            set_row(out, i, _wall_load(i, x, v, v_visc, rho, c, m, h, kind, P, cell_start, order, like, reach, k, law,
+                                       h0, inv_h0, cell_of[i]))
+
+
+def wall_loads(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstants, law, out) -> None:
+    """Force [N per metre of depth in 2D] the fluid exerts on each wall particle (zero for
+    fluid), into ``out`` (N, dim): Newton's third law on the pair terms of
+    :func:`fluid_from_wall`, −Σ_f m_f·a_f(from w), gathered per wall particle (race free)."""
+    _wall_loads(x, v, v_visc, rho, p, c, m, h, kind, *grid.arrays(), constants, law, out)
+
+
+# --------------------------------------------------------------------------------------------
+# the production loop: each pair once, race-free coloured strips
+# --------------------------------------------------------------------------------------------
 @njit(cache=True, fastmath=True, error_model="numpy")
-def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
-                 cell_start, order, ncx, ncy, reach,
-                 kid, support2, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
-                 diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
-                 wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
-                 acc, drho, dx_xsph, mu_max):
+def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_start, order, like, reach, k,
+                 gravity, law, acc, drho, dx_xsph, mu_max, load):
     """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1`` (one
     contiguous block of particles: cells are numbered column by column), each pair once; both
     particles receive their share.  Returns max over the fluid particles of the strip's pairs
@@ -262,31 +333,30 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
     Like every physics kernel it is compiled with NumPy's error model: a float division by
     zero gives inf or NaN (which the run's health check reports) instead of a test before each
     division that would raise — the tests cost 6–8 % of this loop."""
-    dynamic = wall_mode == DYNAMIC
+    dim = len(like)
+    ncx = like[0]
+    ncy = like[1]
     keep_mu = mu_max.shape[0] > 0
+    keep_load = load.shape[0] > 0
+    has_xsph = k.eps_xsph > 0.0
     c_mu = 0.0
-    prm = (nu, eps_xsph, diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
-           wall_mode, wall_strength, wall_r0, lj_p1, lj_p2)
     h0 = h[0]
     inv_h0 = 1.0 / h0
-    # hydrostatic_density_difference = ρ0·a·x·(1 + (a − 1)x/2 + (a − 1)(a − 2)x²/6), a = 1/γ
-    series_1 = 0.5 * (inv_gamma - 1.0)
-    series_2 = (inv_gamma - 1.0) * (inv_gamma - 2.0) / 6.0
+    series_1 = 0.5 * (k.inv_gamma - 1.0)
+    series_2 = (k.inv_gamma - 1.0) * (k.inv_gamma - 2.0) / 6.0
     for cx in range(lo_col, hi_col):
         for cy in range(ncy):
             cell = cx * ncy + cy
             for ki in range(cell_start[cell], cell_start[cell + 1]):
                 i = order[ki]
                 fluid_i = kind[i] == FLUID
-                xi = x[i, 0]
-                yi = x[i, 1]
-                hi = h[i]
+                x_i = row(x, i, like)
+                h_i = h[i]
                 # i's shares stay in registers; j's go to memory
-                ax_i = 0.0
-                ay_i = 0.0
-                dr_i = 0.0
-                xs_i = 0.0
-                ys_i = 0.0
+                a_i = vzero(like)
+                xs_i = vzero(like)
+                load_i = vzero(like)
+                d_i = 0.0
                 mu_i = 0.0
                 # the forward half of the (2·reach + 1)² block, in 1 + reach slices (cells are
                 # numbered column by column): the rest of the own cell with the cells above it
@@ -301,122 +371,80 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V,
                             break
                         start = cell_start[col * ncy + max(cy - reach, 0)]
                         stop = cell_start[col * ncy + min(cy + reach, ncy - 1) + 1]
-                    for k in range(start, stop):
-                        j = order[k]
+                    for kk in range(start, stop):
+                        j = order[kk]
                         fluid_j = kind[j] == FLUID
                         if not fluid_i and not fluid_j:
                             continue
-                        dx = xi - x[j, 0]
-                        dy = yi - x[j, 1]
-                        r2 = dx * dx + dy * dy
-                        if uniform_h:
-                            hij = h0
-                            inv_h = inv_h0
-                        else:
-                            hij = pair_smoothing_length(hi, h[j], symmetrize_max)
-                            inv_h = 1.0 / hij
-                        if r2 >= support2 * hij * hij or r2 == 0.0:
+                        xij, r2, h_ij, inv_h, inside = _pair_kernel(x_i, row(x, j, like), h_i, h[j], inv_h0, h0, k,
+                                                                    dim)
+                        if not inside:
                             continue
                         r = math.sqrt(r2)
-                        w, F = kernel_w_f_inv(kid, r, inv_h)
-                        dvx = v[i, 0] - v[j, 0]
-                        dvy = v[i, 1] - v[j, 1]
-                        eta2 = 0.01 * hij * hij
-                        inv_r2eta = 1.0 / (r2 + eta2)
-                        # Monaghan (1992): μ = h v·x/(r² + η²); Π = (−α c̄ μ + β μ²)/ρ̄ if approaching
-                        # (μ < 0), written without a branch: in disordered flow its sign is random
-                        mu = hij * (dvx * dx + dvy * dy) * inv_r2eta
-                        mu_in = min(mu, 0.0)
-                        visc = (-alpha * (c[i] + c[j]) * mu_in + 2.0 * beta * mu_in * mu_in) / (rho[i] + rho[j])
+                        w, F = kernel_w_f_inv(k.kid, r, inv_h, dim)
+                        vij = vsub(row(v, i, like), row(v, j, like))
+                        inv_r2eta = 1.0 / (r2 + 0.01 * h_ij * h_ij)
+                        mu = viscosity_mu(h_ij, vdot(vij, xij), inv_r2eta)
+                        visc = artificial_viscosity(mu, c[i] + c[j], rho[i] + rho[j], k.alpha, k.beta)
                         mu = abs(mu)
                         if fluid_i and fluid_j:
-                            # the common fluid–fluid pair, both shares at once: the same terms as
-                            # _one_side twice, with the shared factors computed once
-                            mi = m[i]
-                            mj = m[j]
-                            gx_ = F * dx
-                            gy_ = F * dy
-                            vdw = dvx * gx_ + dvy * gy_  # v_ij·∇_i W = v_ji·∇_j W
-                            d_i = mj * vdw
-                            d_j = mi * vdw
-                            if diffusion != DIFFUSION_NONE:
-                                hydro = 0.0
-                                if diffusion == DIFFUSION_FOURTAKAS:
-                                    # ρ^H_ji for i and ρ^H_ij (argument of opposite sign) for j:
-                                    # the series of hydrostatic_density_difference at ±x shares
-                                    # its odd and even parts
-                                    arg = -rho0_over_b * (gx * dx + gy * dy)
-                                    u = rho0 * inv_gamma * arg
-                                    odd = series_1 * arg
-                                    even = 1.0 + series_2 * arg * arg
-                                    hydro = u * (even + odd)
-                                    hydro_j = -u * (even - odd)
-                                else:
-                                    hydro_j = 0.0
-                                dd = 2.0 * delta_c0 * hij * (-F * r2) * inv_r2eta
-                                drh = rho[j] - rho[i]
-                                d_i += dd * V[j] * (drh - hydro)
-                                d_j += dd * V[i] * (-drh - hydro_j)
-                            scale = P[i] + P[j] + visc
-                            a_ix = -mj * scale * gx_
-                            a_iy = -mj * scale * gy_
-                            a_jx = mi * scale * gx_
-                            a_jy = mi * scale * gy_
-                            if nu > 0.0:
-                                lam = 4.0 * nu * F * r2 * inv_r2eta / (rho[i] + rho[j])
-                                a_ix += mj * lam * dvx
-                                a_iy += mj * lam * dvy
-                                a_jx -= mi * lam * dvx
-                                a_jy -= mi * lam * dvy
-                            if eps_xsph > 0.0:
-                                wx = eps_xsph * w / (0.5 * (rho[i] + rho[j]))
-                                xs_i -= mj * wx * dvx
-                                ys_i -= mj * wx * dvy
-                                dx_xsph[j, 0] += mi * wx * dvx
-                                dx_xsph[j, 1] += mi * wx * dvy
-                            ax_i += a_ix
-                            ay_i += a_iy
-                            dr_i += d_i
+                            # the common fluid–fluid pair, both shares at once
+                            a, a_j, d, d_j, xs, xs_j = fluid_pair(m[i], m[j], V[i], V[j], rho[i], rho[j], P[i],
+                                                                  P[j], xij, vij, F, w, r2, inv_r2eta, h_ij, visc,
+                                                                  k, gravity, series_1, series_2)
+                            a_i = vadd(a_i, a)
+                            d_i += d
+                            if has_xsph:
+                                xs_i = vadd(xs_i, xs)
+                                add_row(dx_xsph, j, xs_j)
                             mu_i = max(mu_i, mu)
-                            acc[j, 0] += a_jx
-                            acc[j, 1] += a_jy
+                            add_row(acc, j, a_j)
                             drho[j] += d_j
                             if keep_mu:
                                 mu_max[j] = max(mu_max[j], mu)
                             c_mu = max(c_mu, c[j] + mu)
                             continue
-                        if fluid_i or dynamic:
-                            a_x, a_y, d_r, s_x, s_y = _one_side(
-                                (fluid_j, dynamic, m[j], rho[j], P[j], V[j], v_visc[j, 0], v_visc[j, 1]),
-                                fluid_i, rho[i], P[i], v[i, 0], v[i, 1],
-                                dx, dy, dvx, dvy, F, w, r, r2, inv_r2eta, hij, visc, prm)
-                            ax_i += a_x
-                            ay_i += a_y
-                            dr_i += d_r
-                            xs_i += s_x
-                            ys_i += s_y
+                        if fluid_i:
+                            # i fluid, j a wall particle
+                            a, d, xs = fluid_from_wall(m[j], rho[i], rho[j], P[i], P[j], xij, vij,
+                                                       vsub(row(v, i, like), row(v_visc, j, like)), F, w, r, r2,
+                                                       inv_r2eta, visc, law, k)
+                            a_i = vadd(a_i, a)
+                            d_i += d
+                            if has_xsph:
+                                xs_i = vadd(xs_i, xs)
                             mu_i = max(mu_i, mu)
-                        if fluid_j or dynamic:
-                            a_x, a_y, d_r, s_x, s_y = _one_side(
-                                (fluid_i, dynamic, m[i], rho[i], P[i], V[i], v_visc[i, 0], v_visc[i, 1]),
-                                fluid_j, rho[j], P[j], v[j, 0], v[j, 1],
-                                -dx, -dy, -dvx, -dvy, F, w, r, r2, inv_r2eta, hij, visc, prm)
-                            acc[j, 0] += a_x
-                            acc[j, 1] += a_y
-                            drho[j] += d_r
-                            if eps_xsph > 0.0:
-                                dx_xsph[j, 0] += s_x
-                                dx_xsph[j, 1] += s_y
+                            if k.wall_continuity:
+                                drho[j] += wall_from_fluid(m[i], vscale(-1.0, xij), vscale(-1.0, vij), F)
+                                if keep_mu:
+                                    mu_max[j] = max(mu_max[j], mu)
+                            if keep_load:
+                                sub_row(load, j, vscale(m[i], a))
+                        else:
+                            # i a wall particle, j fluid
+                            x_ji = vscale(-1.0, xij)
+                            v_ji = vscale(-1.0, vij)
+                            a, d, xs = fluid_from_wall(m[i], rho[j], rho[i], P[j], P[i], x_ji, v_ji,
+                                                       vsub(row(v, j, like), row(v_visc, i, like)), F, w, r, r2,
+                                                       inv_r2eta, visc, law, k)
+                            add_row(acc, j, a)
+                            drho[j] += d
+                            if has_xsph:
+                                add_row(dx_xsph, j, xs)
                             if keep_mu:
                                 mu_max[j] = max(mu_max[j], mu)  # read for fluid particles only
-                            if fluid_j:
-                                c_mu = max(c_mu, c[j] + mu)
-                acc[i, 0] += ax_i
-                acc[i, 1] += ay_i
-                drho[i] += dr_i
-                if eps_xsph > 0.0:
-                    dx_xsph[i, 0] += xs_i
-                    dx_xsph[i, 1] += ys_i
+                            c_mu = max(c_mu, c[j] + mu)
+                            if k.wall_continuity:
+                                d_i += wall_from_fluid(m[j], xij, vij, F)
+                                mu_i = max(mu_i, mu)
+                            if keep_load:
+                                load_i = vsub(load_i, vscale(m[j], a))
+                add_row(acc, i, a_i)
+                drho[i] += d_i
+                if has_xsph:
+                    add_row(dx_xsph, i, xs_i)
+                if keep_load and not fluid_i:
+                    add_row(load, i, load_i)
                 if fluid_i:
                     if keep_mu and mu_i > mu_max[i]:
                         mu_max[i] = mu_i
@@ -449,71 +477,29 @@ def _balance(cell_start, ncy, width, ncx, nstrips, colour, nthreads, bounds):
         t += 1
 
 
-def compute_rates(x, v, v_visc, rho, p, c, m, h, kind,
-                  cell_of, cell_start, order, ncx, ncy, reach,
-                  kid, support, symmetrize_max,
-                  alpha, beta, nu, eps_xsph,
-                  diffusion, delta, c0, rho0, b, gamma, gx, gy,
-                  wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
-                  acc, drho, dx_xsph, mu_max, work=None, uniform_h=None):
-    """Fill ``acc`` (N, 2) [m/s²], ``drho`` [kg/m³/s], ``dx_xsph`` (N, 2) [m/s] and ``mu_max``
-    (max_j |h·v_ij·x_ij/(r² + η²)|, for the CFL limit of Monaghan 1992), visiting each pair
-    once.
-
-    Same terms as :func:`compute_rates_gather` (the module docstring lists them); each pair is
-    evaluated once and both particles receive their share, which halves the kernel and
-    distance work, and the divisions per pair are cut to two by per-particle P = p/ρ² and
-    V = m/ρ (in ``work``, (N, 2), allocated when not given) and, when every particle has the
-    same h (``uniform_h``; tested when not given), a constant 1/h.  Race-free in parallel by
-    colouring: the grid's cell columns are cut into strips ``reach`` columns wide; a pair found
-    from strip s touches only strips s and s + 1, so all even strips run at once, then all odd
-    strips.  Each thread takes a run of consecutive strips of a colour holding ~1/T of its
-    particles (T threads; see :func:`_balance`), which balances fluid that fills only part of
-    the tank.  ``acc`` includes gravity for fluid particles; wall
-    particles get zero acceleration.
-
-    Returns ``(a_max, cmu_max)``: the largest |a| and the largest c_i + μ_max,i over the fluid
-    particles, from which :meth:`~sloshsph.engine.Engine.time_step` takes the step when h is
-    uniform: min_i h/(c_i + μ_max,i) = h/max_i(c_i + μ_max,i) and min_i sqrt(h/|a_i|) =
-    sqrt(h/max|a|) (rounding is monotone, so both are exact); ``mu_max`` may then be empty.
-    """
-    if eps_xsph > 0.0 and dx_xsph.shape[0] != x.shape[0]:
-        raise ValueError("compute_rates: XSPH needs dx_xsph of shape (N, 2)")
-    if work is None:
-        work = np.empty((x.shape[0], 2))
-    if uniform_h is None:
-        uniform_h = bool(h.size and np.all(h == h[0]))
-    return _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy, reach,
-                       kid, support, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
-                       diffusion, delta * c0, rho0 / b, rho0, 1.0 / gamma, gx, gy,
-                       wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
-                       acc, drho, dx_xsph, mu_max, work, get_num_threads())
-
-
 @njit(cache=True, fastmath=True, parallel=True, error_model="numpy")
-def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy, reach,
-                kid, support, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
-                diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
-                wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
-                acc, drho, dx_xsph, mu_max, work, nthreads):
+def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, reach, k, gravity, law,
+                acc, drho, dx_xsph, mu_max, load, work, nthreads):
     """:func:`compute_rates` on ``nthreads`` threads (the Numba thread count)."""
     n = x.shape[0]
+    ncx = like[0]
+    ncy = like[1]
     P = work[:, 0]
     V = work[:, 1]
-    has_xsph = eps_xsph > 0.0  # else dx_xsph may be empty
+    has_xsph = k.eps_xsph > 0.0  # else dx_xsph may be empty
     keep_mu = mu_max.shape[0] > 0
+    keep_load = load.shape[0] > 0
     for i in prange(n):
-        acc[i, 0] = 0.0
-        acc[i, 1] = 0.0
+        set_row(acc, i, vzero(like))
         drho[i] = 0.0
         if has_xsph:
-            dx_xsph[i, 0] = 0.0
-            dx_xsph[i, 1] = 0.0
+            set_row(dx_xsph, i, vzero(like))
         if keep_mu:
             mu_max[i] = 0.0
+        if keep_load:
+            set_row(load, i, vzero(like))
         P[i] = pressure_over_rho2(p[i], rho[i])
         V[i] = m[i] / rho[i]
-    support2 = support * support
     width = max(reach, 1)
     nstrips = (ncx + width - 1) // width
     bounds = np.empty(nthreads + 1, np.int64)
@@ -521,30 +507,97 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, ncx, ncy
     for colour in range(2):
         _balance(cell_start, ncy, width, ncx, nstrips, colour, nthreads, bounds)
         for t in prange(nthreads):
-            for k in range(bounds[t], bounds[t + 1]):
-                s = colour + 2 * k
-                c_mu[t] = max(c_mu[t], _strip_pairs(s * width, min((s + 1) * width, ncx), x, v, v_visc, rho, c, m, h, kind, P, V,
-                             cell_start, order, ncx, ncy, reach,
-                             kid, support2, symmetrize_max, uniform_h, alpha, beta, nu, eps_xsph,
-                             diffusion, delta_c0, rho0_over_b, rho0, inv_gamma, gx, gy,
-                             wall_mode, wall_strength, wall_r0, lj_p1, lj_p2,
-                             acc, drho, dx_xsph, mu_max))
+            for s_k in range(bounds[t], bounds[t + 1]):
+                s = colour + 2 * s_k
+                c_mu[t] = max(c_mu[t], _strip_pairs(s * width, min((s + 1) * width, ncx), x, v, v_visc, rho, c, m,
+                                                    h, kind, P, V, cell_start, order, like, reach, k, gravity,
+                                                    law, acc, drho, dx_xsph, mu_max, load))
     a_max = 0.0
     c_max = 0.0  # a fluid particle without neighbours: c + 0
     for i in prange(n):
         if kind[i] == FLUID:
-            ax = acc[i, 0] + gx
-            ay = acc[i, 1] + gy
-            acc[i, 0] = ax
-            acc[i, 1] = ay
-            a_max = max(a_max, math.sqrt(ax * ax + ay * ay))
+            a = vadd(row(acc, i, like), gravity)
+            set_row(acc, i, a)
+            a_max = max(a_max, math.sqrt(vdot(a, a)))
             c_max = max(c_max, c[i])
         else:
-            acc[i, 0] = 0.0
-            acc[i, 1] = 0.0
+            set_row(acc, i, vzero(like))
             if has_xsph:
-                dx_xsph[i, 0] = 0.0
-                dx_xsph[i, 1] = 0.0
+                set_row(dx_xsph, i, vzero(like))
             if keep_mu:
                 mu_max[i] = 0.0
     return a_max, max(c_max, c_mu.max())
+
+
+def compute_rates(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstants, gravity, law,
+                  acc, drho, dx_xsph, mu_max, load=None, work=None):
+    """Fill ``acc`` (N, dim) [m/s²], ``drho`` [kg/m³/s], ``dx_xsph`` (N, dim) [m/s] and ``mu_max``
+    (max_j |h·v_ij·x_ij/(r² + η²)|, for the CFL limit of Monaghan 1992), and, when ``load`` is
+    an (N, dim) array, the force of the fluid on each wall particle [N/m in 2D] (the wall
+    loads at this stage, by Newton's third law on the same pair terms), visiting each pair once.
+
+    Same terms as :func:`compute_rates_gather`; each pair is evaluated once and both
+    particles receive their share, which halves the kernel and distance work, and the
+    divisions per pair are cut to two by per-particle P = p/ρ² and V = m/ρ (in ``work``, (N, 2),
+    allocated when not given) and, when every particle has the same h
+    (``constants.uniform_h``), a constant 1/h.  Race-free in parallel by colouring: the grid's
+    cell columns are cut into strips ``reach`` columns wide; a pair found from strip s touches
+    only strips s and s + 1, so all even strips run at once, then all odd strips.  Each thread
+    takes a run of consecutive strips of a colour holding ~1/T of its particles (T threads; see
+    :func:`_balance`), which balances fluid that fills only part of the tank.  ``acc`` includes
+    gravity for fluid particles; wall particles get zero acceleration.  ``dx_xsph``,
+    ``mu_max`` and ``load`` may be empty (not wanted).
+
+    Returns ``(a_max, cmu_max)``: the largest |a| and the largest c_i + μ_max,i over the fluid
+    particles, from which the adaptive step is taken when h is uniform: min_i h/(c_i + μ_max,i)
+    = h/max_i(c_i + μ_max,i) and min_i sqrt(h/|a_i|) = sqrt(h/max|a|) (rounding is monotone,
+    so both are exact); ``mu_max`` may then be empty.
+    """
+    if constants.eps_xsph > 0.0 and dx_xsph.shape[0] != x.shape[0]:
+        raise ValueError("compute_rates: XSPH needs dx_xsph of shape (N, dim)")
+    if work is None:
+        work = np.empty((x.shape[0], 2))
+    if load is None:
+        load = np.zeros((0, x.shape[1]))
+    cell_of, cell_start, order, like, reach = grid.arrays()
+    return _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, reach, constants,
+                       tuple(gravity), law, acc, drho, dx_xsph, mu_max, load, work, get_num_threads())
+
+
+# --------------------------------------------------------------------------------------------
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
+def _summation(x, rho, m, h, kind, cell_of, cell_start, order, like, reach, kid, support, symmetrize_max, out):
+    n = x.shape[0]
+    dim = len(like)
+    support2 = support * support
+    for i in prange(n):
+        if kind[i] != FLUID:
+            out[i] = rho[i]
+            continue
+        w0, _ = kernel_w_dw(kid, 0.0, h[i], dim)
+        num = m[i] * w0
+        den = m[i] / rho[i] * w0
+        x_i = row(x, i, like)
+        for part in range(2 * reach + 1):
+            start, stop = row_slice(cell_of[i], part, like[0], like[1], cell_start, reach)
+            for kk in range(start, stop):
+                j = order[kk]
+                if j == i:
+                    continue
+                xij = vsub(x_i, row(x, j, like))
+                r2 = vdot(xij, xij)
+                hij = pair_smoothing_length(h[i], h[j], symmetrize_max)
+                if r2 >= support2 * hij * hij:
+                    continue
+                w, _ = kernel_w_dw(kid, math.sqrt(r2), hij, dim)
+                num += m[j] * w
+                den += m[j] / rho[j] * w
+        out[i] = num / den
+
+
+def summation_density(x, rho, m, h, kind, grid, kid, support, symmetrize_max, out) -> None:
+    """Shepard-normalised summation density of fluid particles (Colagrossi & Landrini 2003)
+    into ``out``: ``ρ_i = Σ_j m_j W_ij / Σ_j (m_j/ρ_j) W_ij`` over all neighbours including
+    ``i`` and the walls; the normalisation removes the kernel deficiency at the free surface
+    and walls.  Wall entries are copied unchanged."""
+    _summation(x, rho, m, h, kind, *grid.arrays(), kid, support, symmetrize_max, out)

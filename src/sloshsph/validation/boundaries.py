@@ -30,7 +30,7 @@ TREATMENTS = {
 
 def _gap(result) -> float:
     e = result.engine
-    s = e.state
+    s = e.particles
     fluid = s.kind == 0
     d = e.tank.distance_to_walls(e.to_tank_frame(s.x[fluid]))
     dx = e.case.particles.dx
@@ -46,8 +46,8 @@ def _noise(signal) -> float:
 
 def _hydrostatic(ctx, overrides, dx):
     case, r = simulate(ctx, "hydrostatic", overrides, dx=dx, end=1.5, label="b-hydro")
-    t, p = r.probes["time"], r.probes["p_bottom"]
-    expected = case.fluid.density * 9.81 * (case.fill[0].depth - case.smoothing_length())
+    t, p = r.series["time"], r.series["p_bottom"]
+    expected = case.fluid.density * 9.81 * (case.fill[0].depth - case.derived.h)
     return r, 100 * (p[t > 1.0].mean() / expected - 1), _noise(p[t > 0.5] - p[t > 0.5].mean() + expected)
 
 
@@ -56,7 +56,7 @@ def _koshizuka(ctx, overrides, dx):
     case, r = simulate(ctx, "dam-break-koshizuka", overrides, dx=dx, end=0.25, label="b-ko")
     t_exp, x_exp = koshizuka_front(L)
     keep = (t_exp > 0) & (t_exp < 0.24)
-    sim = np.interp(t_exp[keep], r.probes["time"], r.probes["front"])
+    sim = np.interp(t_exp[keep], r.series["time"], r.series["front"])
     return r, 100 * float(np.sqrt(np.mean((sim / x_exp[keep] - 1) ** 2))), float("nan")
 
 
@@ -71,22 +71,22 @@ def _cavity(ctx, overrides, dx):
 
 def _kishev(ctx, overrides, dx):
     case, r = simulate(ctx, "kishev-2006", overrides, dx=dx, end=2.6, label="b-kishev")
-    t, p = r.probes["time"], r.probes["left_20mm"]
+    t, p = r.series["time"], r.series["left_20mm"]
     return r, float(p[t > 1.0].max()), _noise(p[t > 0.5])
 
 
 def _spheric(ctx, overrides, dx):
     case, r = simulate(ctx, "spheric-10", overrides, dx=dx, end=4.5, label="b-spheric")
-    rows = spheric10_comparison(r.probes["time"], r.probes["sensor1"], 0.005)
+    rows = spheric10_comparison(r.series["time"], r.series["sensor1"], 0.005)
     z = rows[0]["z"] if rows else float("nan")
-    return r, z, _noise(r.probes["sensor1"][r.probes["time"] > 2.0])
+    return r, z, _noise(r.series["sensor1"][r.series["time"] > 2.0])
 
 
 def _bredmose(ctx, overrides, dx):
     """Bredmose H10: the first second is still water (the motion ramps up over 2 s), so the
     left-wall transducer at 25 mm must read ρg(h − 0.025 m)."""
     case, r = simulate(ctx, "bredmose-h10", overrides, dx=dx, label="b-bredmose")
-    t, p = r.probes["time"], r.probes["left_25mm"]
+    t, p = r.series["time"], r.series["left_25mm"]
     expected = case.fluid.density * 9.81 * (case.fill[0].depth - 0.025)
     still = (t > 0.3) & (t < 1.0)
     return r, 100 * (p[still].mean() / expected - 1), _noise(p[t > 5.0])

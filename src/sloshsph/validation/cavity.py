@@ -10,7 +10,7 @@ from .common import finish, plt, save_figure, simulate
 
 
 def _centre_lines(result, case, n=17):
-    s = result.engine.state
+    s = result.engine.particles
     fluid = s.kind == 0
     x, v = s.x[fluid], s.v[fluid]
     L, U, dx = case.tank.width, case.tank.lid_velocity, case.particles.dx

@@ -8,8 +8,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402,F401  (re-exported for the case modules)
 import numpy as np  # noqa: E402
 
-from ..config import resolve_case  # noqa: E402
-from ..simulation import run  # noqa: E402
+from ..setup import resolve_case  # noqa: E402
+from ..api import run  # noqa: E402
 
 
 def simulate(ctx, name: str, overrides: list[str] = (), dx: float | None = None,

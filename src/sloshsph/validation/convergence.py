@@ -40,7 +40,7 @@ def convergence(ctx) -> Outcome:
     errs = []
     for n in ([10, 20] if ctx.quick else [20, 40, 80]):
         case, r = simulate(ctx, "dam-break-koshizuka", dx=L / n, end=t_exp[k] + 0.01, label=f"conv-ko-{n}")
-        x = float(np.interp(t_exp[k], r.probes["time"], r.probes["front"]))
+        x = float(np.interp(t_exp[k], r.series["time"], r.series["front"]))
         errs.append(abs(x / x_exp[k] - 1))
         lines.append(f"| front at T = 1.94 | L/{n} | {x / L:.3f} L | {100 * errs[-1]:.1f} % | {r.summary['wall_seconds']:.0f} |")
     series["dam-break front error [%]"] = ([L / n for n in ([10, 20] if ctx.quick else [20, 40, 80])], errs)
@@ -54,7 +54,7 @@ def convergence(ctx) -> Outcome:
     spacings = [0.04, 0.02] if ctx.quick else [0.02, 0.01, 0.005]
     for dx in spacings:
         case, r = simulate(ctx, "linear-sloshing", dx=dx, end=3.2 * t1, label=f"conv-lin-{dx}")
-        period = _fit_period(r.probes["time"], r.probes["eta_left"] - 0.2, t1)
+        period = _fit_period(r.series["time"], r.series["eta_left"] - 0.2, t1)
         errs.append(abs(period / t1 - 1))
         lines.append(f"| first-mode period | {dx * 1000:g} mm | {period:.4f} s | {100 * errs[-1]:.2f} % | {r.summary['wall_seconds']:.0f} |")
     series["first-mode period error [%]"] = (spacings, errs)
@@ -68,7 +68,7 @@ def convergence(ctx) -> Outcome:
     spacings = [0.016, 0.008] if ctx.quick else [0.008, 0.004, 0.002]
     for dx in spacings:
         case, r = simulate(ctx, "spheric-10", dx=dx, end=3.0, label=f"conv-spheric-{dx}")
-        rows = spheric10_comparison(r.probes["time"], r.probes["sensor1"], 0.005)
+        rows = spheric10_comparison(r.series["time"], r.series["sensor1"], 0.005)
         peak = rows[0]["peak"] if rows else float("nan")
         errs.append(abs(peak / ref["mean"][0] - 1))
         ok = abs(peak - ref["mean"][0]) <= 2 * ref["std"][0]

@@ -20,11 +20,11 @@ def koshizuka(ctx) -> Outcome:
     t_exp, x_exp = koshizuka_front(L)
     T = t_exp * math.sqrt(2 * 9.81 / L)
     keep = (T <= 2.5) & (T > 0)
-    sim = np.interp(t_exp[keep], result.probes["time"], result.probes["front"])
+    sim = np.interp(t_exp[keep], result.series["time"], result.series["front"])
     err = sim / x_exp[keep] - 1.0
     rms = float(np.sqrt(np.mean(err ** 2)))
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
-    ax.plot(result.probes["time"] * math.sqrt(2 * 9.81 / L), result.probes["front"] / L, label="sloshsph")
+    ax.plot(result.series["time"] * math.sqrt(2 * 9.81 / L), result.series["front"] / L, label="sloshsph")
     ax.plot(T, x_exp / L, "ko", label="Koshizuka & Oka (1996), experiment")
     ax.plot(T, 1 + 2 * T, "k:", lw=0.8, label="Ritter (1892) bound, 2·sqrt(gH)·t")
     ax.fill_between(T, x_exp / L * 0.97, x_exp / L * 1.03, color="0.8", label="±3 % digitisation")
@@ -54,8 +54,8 @@ def lobovsky(ctx) -> Outcome:
     t_ref, low, median, high = lobovsky_sensor(2, rho=case.fluid.density)
     k_ref = int(round(0.010 / (t_ref[1] - t_ref[0])))
     low_s, med_s, high_s = (moving_average(a, k_ref) for a in (low, median, high))
-    t = result.probes["time"]
-    raw = result.probes["sensor2"]
+    t = result.series["time"]
+    raw = result.series["sensor2"]
     p = moving_average(raw, 10)
     rgh = case.fluid.density * 9.81 * 0.3
     arrive_early = t_ref[np.argmax(high_s > 0.5 * rgh)]
@@ -81,7 +81,7 @@ def lobovsky(ctx) -> Outcome:
     for k in (1, 3, 4):
         tr, pr = lobovsky_sensor(k, rho=case.fluid.density)
         m = (tr > 0.4) & (tr < 0.6)
-        sim_peak = float(moving_average(result.probes[f"sensor{k}"], 10)[(t > 0.4) & (t < 0.6)].max())
+        sim_peak = float(moving_average(result.series[f"sensor{k}"], 10)[(t > 0.4) & (t < 0.6)].max())
         checks.append(Check(f"sensor {k} peak (10 ms avg) / measured", sim_peak / pr[m].max(), 1.0, "-",
                             "reported (single digitised curve)", None))
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
@@ -108,8 +108,8 @@ def buchner(ctx) -> Outcome:
     case, result = simulate(ctx, "dam-break-buchner", dx=dx, end=1.35)
     scale_t, rgh = math.sqrt(9.81 / H), case.fluid.density * 9.81 * H
     T_ref, P_ref = buchner_pressure()
-    T = result.probes["time"] * scale_t
-    P = moving_average(result.probes["p_wall"], 10) / rgh  # 10 ms average, as for Lobovsky
+    T = result.series["time"] * scale_t
+    P = moving_average(result.series["p_wall"], 10) / rgh  # 10 ms average, as for Lobovsky
     # no wave can reach the far wall before the Ritter (1892) front, 2·sqrt(gH), has covered
     # the 3.366H between the column and the wall: t·sqrt(g/H) = 1.683; earlier excursions of
     # the digitised record are sensor noise
@@ -136,7 +136,7 @@ def buchner(ctx) -> Outcome:
               result.summary["leaked_particles"] == 0),
     ]
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
-    ax.plot(T, result.probes["p_wall"] / rgh, color="C0", lw=0.4, alpha=0.5, label="sloshsph (1 kHz)")
+    ax.plot(T, result.series["p_wall"] / rgh, color="C0", lw=0.4, alpha=0.5, label="sloshsph (1 kHz)")
     ax.plot(T, P, color="C0", lw=1.2, label="sloshsph (10 ms avg)")
     ax.plot(T_ref, P_ref, "ko", ms=3, label="Buchner (2002), experiment")
     ax.set_xlim(0, 7.5)

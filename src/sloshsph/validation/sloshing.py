@@ -35,7 +35,7 @@ def linear_sloshing(ctx) -> Outcome:
         t_theory = 2 * math.pi / natural_frequency(L, h, mode)
         case, result = simulate(ctx, "linear-sloshing", [f"fill.0.wave_mode={mode}"], dx=dx,
                                 end=3.2 * t_theory, label=f"linear-mode{mode}")
-        t, eta = result.probes["time"], result.probes["eta_left"] - h
+        t, eta = result.series["time"], result.series["eta_left"] - h
         period = _fit_period(t, eta, t_theory)
         err = period / t_theory - 1.0
         checks.append(Check(f"mode {mode} period error (T{mode} = {t_theory:.4f} s)", 100 * err, 0.0, "%",
@@ -49,12 +49,12 @@ def linear_sloshing(ctx) -> Outcome:
         "fill.0.wave_amplitude=0.0", "motion.type='sinusoid'", "motion.direction='x'",
         f"motion.amplitude={A}", f"motion.period={T}", f"motion.ramp={2 * T}"], dx=dx, end=6 * T,
         label="forced-sway")
-    t = result.probes["time"]
+    t = result.series["time"]
     keep = t > 2 * T
-    (a_eta, b_eta), _ = fit_harmonics(t[keep], result.probes["eta_left"][keep], [w, w1])
-    (a_p, b_p), _ = fit_harmonics(t[keep], result.probes["p_left"][keep], [w, w1])
+    (a_eta, b_eta), _ = fit_harmonics(t[keep], result.series["eta_left"][keep], [w, w1])
+    (a_p, b_p), _ = fit_harmonics(t[keep], result.series["p_left"][keep], [w, w1])
     eta_th = sway_elevation_amplitude(case.probe[0].x, L, h, A, w)
-    p_th = sway_pressure_amplitude(case.smoothing_length(), case.probe[1].position[1], L, h, A, w,
+    p_th = sway_pressure_amplitude(case.derived.h, case.probe[1].position[1], L, h, A, w,
                                    rho=case.fluid.density)
     checks += [Check("forced sway 0.6ω1: elevation amplitude / theory", a_eta / eta_th, 1.0, "-", "within 8 %",
                      abs(a_eta / eta_th - 1) < 0.08),
@@ -70,7 +70,7 @@ def linear_sloshing(ctx) -> Outcome:
         ax.set_ylabel(f"η mode {mode} [mm]")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
-    axes[2].plot(t, (result.probes["eta_left"] - h) * 1000, label="sloshsph")
+    axes[2].plot(t, (result.series["eta_left"] - h) * 1000, label="sloshsph")
     axes[2].plot(t, eta_th * 1000 * np.sin(w * t) * np.clip(t / (2 * T), 0, 1), "k--", lw=0.8,
                  label="linear steady response (Faltinsen 1978)")
     axes[2].set_ylabel("η forced [mm]")
@@ -87,7 +87,7 @@ def linear_sloshing(ctx) -> Outcome:
 def spheric10(ctx) -> Outcome:
     dx = 0.008 if ctx.quick else 0.004
     case, result = simulate(ctx, "spheric-10", dx=dx)
-    t, p = result.probes["time"], result.probes["sensor1"]
+    t, p = result.series["time"], result.series["sensor1"]
     raw = spheric10_comparison(t, p, 0.0)
     avg = spheric10_comparison(t, p, 0.005)
     checks = []
@@ -128,9 +128,9 @@ def kishev_baffles(ctx) -> Outcome:
     peaks, series = {}, {}
     for name in THESIS_KISHEV:
         case, result = simulate(ctx, name, dx=dx)
-        t = result.probes["time"]
-        peaks[name] = float(result.probes["left_20mm"][t > 1.0].max())
-        series[name] = (t, result.probes["left_20mm"])
+        t = result.series["time"]
+        peaks[name] = float(result.series["left_20mm"][t > 1.0].max())
+        series[name] = (t, result.series["left_20mm"])
     bare, thesis_bare = peaks["kishev-2006"], THESIS_KISHEV["kishev-2006"]
     checks = [Check(f"{name}: peak pressure", peaks[name], THESIS_KISHEV[name], "Pa",
                     "reported (thesis: field maximum)", None) for name in THESIS_KISHEV]
@@ -185,7 +185,7 @@ def bouscasse(ctx) -> Outcome:
     T = 2 * math.pi / (1.231 * natural_frequency(1.0, h))
     start = 8.55 * T
     case, result = simulate(ctx, "bouscasse-2013", dx=dx, end=(1.6 if ctx.quick else 11.05) * T)
-    t, eta = result.probes["time"], result.probes["eta_left"] - h
+    t, eta = result.series["time"], result.series["eta_left"] - h
     t_ref, eta_ref = bouscasse_elevation(T)
     checks = [Check("leaked particles", result.summary["leaked_particles"], 0, "", "= 0",
                     result.summary["leaked_particles"] == 0)]
@@ -240,13 +240,13 @@ def _bredmose_impacts(result) -> dict[str, float]:
     in the same windows.  The gauges, not the transducers, time the impacts: on the right
     wall the 25 mm transducer is dominated by the tank's sudden acceleration at the stroke
     and shows no distinct wave peak."""
-    t = result.probes["time"]
+    t = result.series["time"]
     after = t > STROKE_START
-    out = {"right": float(t[after][np.argmax(result.probes["eta_right"][after])])}
+    out = {"right": float(t[after][np.argmax(result.series["eta_right"][after])])}
     later = t > out["right"] + 0.2
-    out["left"] = float(t[later][np.argmax(result.probes["eta_left"][later])]) if later.any() else float("nan")
-    p_right = moving_average(result.probes["right_25mm"], 20)
-    p_left = moving_average(result.probes["left_25mm"], 20)
+    out["left"] = float(t[later][np.argmax(result.series["eta_left"][later])]) if later.any() else float("nan")
+    p_right = moving_average(result.series["right_25mm"], 20)
+    p_left = moving_average(result.series["left_25mm"], 20)
     settled = t > STROKE_START + 0.1  # skip the acceleration transient of the stroke
     out["p_right"] = float(p_right[settled].max())
     out["p_left"] = float(p_left[later].max()) if later.any() else float("nan")
@@ -263,7 +263,7 @@ def bredmose(ctx) -> Outcome:
         case, result = simulate(ctx, "bredmose-h10", [f"motion.segments.1.rate={rate}"], dx=dx,
                                 label=f"bredmose-rate{rate:g}")
         found[rate] = _bredmose_impacts(result)
-        series[rate] = result.probes
+        series[rate] = result.series
     base = found[12.0]
     tol = 0.4 if ctx.quick else 0.25
     checks = []

@@ -1,0 +1,169 @@
+"""The public Python API: load a case, change it, run it, read its results.
+
+::
+
+    import sloshsph as ss
+
+    case = ss.load_case("kishev-2006", dx=0.01, set={"sph.boundary": "lennard_jones"})
+    lower = case.replace(set={"fill.0.depth": 0.09})      # a changed copy, validated
+    res = ss.run(case, out="out/k")                        # writes the output folder
+    res.probes      # pandas DataFrame: time [s] and one column per probe (SI units)
+    res.forces      # time, <body>_fx, _fy [N/m], _mz [N·m/m]
+    res.impacts     # one row per impact, as impacts.csv
+    res.summary     # the summary.json dict
+
+A case is validated exactly as the command line validates it (:func:`load_case`,
+:meth:`sloshsph.setup.Case.replace`: a :class:`~sloshsph.errors.CaseError` naming the key), and
+a changed copy never changes the original.  The command line is a thin layer on
+:func:`run`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .config import builtin_case_names, case_to_toml
+from .engine import Engine
+from .errors import RunFailed
+from .io import SnapshotWriter, atomic_write_text, write_impacts_csv, write_json, write_probes_csv
+from .plots import write_run_plots
+from .report import write_report
+from .setup import Case, resolve_case
+from .simulation import simulate
+from .summary import NO_CHECKPOINT, force_series, impact_events, probe_series, summarize
+from .vtk import write_vtk
+
+IMPACT_COLUMNS = ["probe", "threshold", "start", "time", "peak", "rise_time", "duration", "impulse"]
+
+
+def load_case(source: str | Path | dict, *, dx: float | None = None, end_time: float | None = None,
+              set: dict[str, Any] | None = None) -> Case:
+    """A case by built-in name (:func:`cases`), TOML file or dict, with ``set`` overrides
+    (``{"sph.boundary": "lennard_jones", "baffle.0.height": 0.05}``, as ``--set``), ``dx`` [m]
+    and ``end_time`` [s] (as ``--dx``, ``--end-time``), validated as the command line does."""
+    return resolve_case(source, list((set or {}).items()), dx=dx, end_time=end_time)
+
+
+def cases() -> list[str]:
+    """The names of the built-in cases."""
+    return builtin_case_names()
+
+
+@dataclass
+class Result:
+    """What a run gives back (also when it was interrupted: see ``summary["status"]``).
+
+    out : the output folder (None: none was written)
+    summary : the ``summary.json`` dict
+    series : the probe histories, ``time`` [s] and one NumPy array per probe
+    force_series : the force histories (``time``, ``<body>_fx`` …), empty without forces
+    events : per pressure probe, its impacts (dicts of start, time, peak, rise_time, duration,
+        impulse)
+    engine : the engine in its final state (``engine.particles``: the particles)
+    """
+
+    out: Path | None
+    summary: dict
+    series: dict
+    force_series: dict
+    events: dict
+    engine: Engine
+
+    @property
+    def particles(self):
+        """The particles at the end of the run (:class:`sloshsph.state.Particles`)."""
+        return self.engine.particles
+
+    @cached_property
+    def probes(self):
+        """Probe histories as a pandas DataFrame: ``time`` [s] and one column per probe."""
+        import pandas as pd
+
+        return pd.DataFrame({k: np.asarray(v) for k, v in self.series.items()})
+
+    @cached_property
+    def forces(self):
+        """Force histories as a pandas DataFrame (``time``, then Fx, Fy [N/m] and Mz [N·m/m]
+        of the tank and each baffle)."""
+        import pandas as pd
+
+        return pd.DataFrame({k: np.asarray(v) for k, v in self.force_series.items()})
+
+    @cached_property
+    def impacts(self):
+        """One row per impact (the columns of impacts.csv) as a pandas DataFrame."""
+        import pandas as pd
+
+        threshold = self.summary.get("impact_threshold")
+        rows = [{"probe": name, "threshold": threshold, **{k: ev[k] for k in IMPACT_COLUMNS[2:]}}
+                for name, events in self.events.items() for ev in events]
+        return pd.DataFrame(rows, columns=IMPACT_COLUMNS)
+
+
+def run(case: Case, out: str | Path | None = None, *, progress: bool | None = None, console=None,
+        resume: bool = False, threads: int | None = None) -> Result:
+    """Run ``case`` to its end time; with ``out``, write the output folder (README, "Output
+    folder").  ``resume``: continue the run in ``out`` from its newest checkpoint (the case must
+    be the one in its ``config.toml``).  ``threads``: Numba threads for the run.
+
+    Raises :class:`~sloshsph.errors.RunFailed` (its ``result`` attribute holds what was
+    gathered) after writing every output so far when the run blows up; an interrupted run
+    (SIGINT/SIGTERM) writes a checkpoint and its outputs and returns with status
+    "interrupted"."""
+    if threads is not None:
+        import numba
+
+        numba.set_num_threads(int(threads))
+    out = Path(out) if out is not None else None
+    config_text = case_to_toml(case)
+    snapshots = None
+    if out is not None and case.output.snapshots:
+        def snapshots(keep_first):
+            return SnapshotWriter(out / "snapshots.h5", {"case": case.case.name, "version": __version__},
+                                  keep_first=keep_first)
+
+    def start():
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(out / "config.toml", config_text)
+
+    sim = simulate(case, out, progress=progress, console=console, resume=resume, snapshots=snapshots,
+                   on_start=start)
+    series = probe_series(sim)
+    events = impact_events(sim, series)
+    checkpoint = NO_CHECKPOINT
+    if out is not None and (sim.checkpoint is not None or (out / "checkpoints").is_dir()):
+        newest = sorted((out / "checkpoints").glob("checkpoint-*.npz"))
+        checkpoint = str(newest[-1].relative_to(out)) if newest else None
+    summary = summarize(sim, events, checkpoint)
+    result = Result(out, summary, series, force_series(sim), events, sim.parts.engine)
+    if out is not None:
+        write_outputs(result, sim)
+    if sim.status == "failed":
+        err = RunFailed(sim.error)
+        err.result = result
+        raise err
+    return result
+
+
+def write_outputs(result: Result, sim) -> None:
+    """probes.csv, forces.csv, impacts.csv, the figures, the ParaView files, summary.json and
+    report.html of a run into its folder."""
+    out, case = result.out, sim.case
+    write_probes_csv(out / "probes.csv", sim.parts.probes.names, sim.loop.times, sim.loop.rows)
+    if sim.parts.forces is not None:
+        write_probes_csv(out / "forces.csv", sim.parts.forces.names, sim.loop.times, sim.loop.force_rows)
+    write_impacts_csv(out / "impacts.csv", result.events, case.derived.impact_threshold)
+    if case.output.plots:
+        write_run_plots(out, case, result.series, result.events)
+    if case.output.vtk and case.output.snapshots:
+        write_vtk(out, case)
+    write_json(out / "summary.json", result.summary)
+    if case.output.report:
+        write_report(out)

@@ -1,0 +1,151 @@
+"""What a wall treatment is: the stages it owns, as hooks of :class:`WallTreatment`.
+
+A treatment is one module with one subclass of :class:`WallTreatment`, registered by one line
+in :mod:`sloshsph.boundaries` (or, from outside the package, by
+:func:`sloshsph.boundaries.register_treatment`).  Its hooks:
+
+* **placement** (:meth:`WallTreatment.placement`): spacing Δx_vp, number of layers, distance
+  of the first layer outside the wall surface and the wall smoothing length; the default is
+  the one every built-in treatment shares (see :meth:`WallTreatment.placement`).
+* **density and pressure rule** (:attr:`WallTreatment.evolves_density`,
+  :meth:`WallTreatment.pressure_rule`, :meth:`WallTreatment.prepare`): walls that integrate
+  their density by continuity, with a floor (:attr:`WallTreatment.density_floor`, the clamp the
+  integrators apply); walls at ρ0 with zero pressure; or walls whose pressure
+  :meth:`prepare` extrapolates from the fluid before every rate evaluation.
+* **pair force** (:meth:`WallTreatment.law`): a ``NamedTuple`` of constants whose type selects
+  the repulsive force s(r) in the pair loops (:func:`sloshsph.physics.repulsion.register_law`);
+  :class:`NoRepulsion` for none.
+* **options** (:attr:`WallTreatment.Options`): a :class:`sloshsph.options.Section` of the
+  treatment's own constants, which the case schema adds as the table ``[sph.<name>]`` (for the
+  treatments registered when :mod:`sloshsph.config` is imported: the built-in ones).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+from numba import njit
+
+from ..physics.repulsion import register_law
+from .extrapolation import extrapolate_wall_pressure
+
+
+@dataclass(frozen=True)
+class WallPlacement:
+    """Where a treatment puts its wall particles and how wide they reach.
+
+    spacing : Δx_vp [m];  layers : rows of wall particles;  first_offset : distance of the
+    first row outside the wall surface [m];  h : the wall particles' smoothing length [m]."""
+
+    spacing: float
+    layers: int
+    first_offset: float
+    h: float
+
+
+@dataclass(frozen=True)
+class WallScales:
+    """The case's scales a treatment's law is sized by (from :mod:`sloshsph.setup`).
+
+    dx : fluid particle spacing [m];  sound_speed : c0 [m/s];  viscosity : ν [m²/s] (the
+    fluid's, whether or not the laminar term is on)."""
+
+    dx: float
+    sound_speed: float
+    viscosity: float
+
+    def load_scale(self) -> float:
+        """Squared velocity scale [m²/s²] the repulsive walls are sized by.
+
+        ``U²·(1 + 1/Re_dx)`` with ``U = c0/10`` (the largest flow speed the sound speed was
+        chosen for, Monaghan 1994) and the cell Reynolds number ``Re_dx = U·dx/ν``: a wall must
+        resist both the dynamic pressure ρU² of an impact and the viscous stress μU/dx of a
+        creeping flow (the lid-driven cavity), whichever is larger."""
+        u = self.sound_speed / 10.0
+        return u * u * (1.0 + self.viscosity / (u * self.dx))
+
+
+class NoRepulsion(NamedTuple):
+    """The law of walls without a repulsive force (their pressure alone holds the fluid)."""
+
+    unused: float = 0.0
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
+def no_repulsion(law, r):
+    return 0.0
+
+
+register_law(NoRepulsion, no_repulsion)
+
+
+class WallTreatment:
+    """Base of the wall treatments; a subclass sets ``name`` and ``reference`` and overrides
+    the hooks it needs (module docstring)."""
+
+    name = ""
+    reference = ""
+    Options = None  # a Section of the treatment's own constants: the case table [sph.<name>]
+    evolves_density = False  # walls integrate dρ/dt from their fluid neighbours
+    density_floor = "rho0"  # of such walls: the integrators keep ρ ≥ ρ0 (a wall never attracts)
+
+    def has_pressure(self, sph) -> bool:
+        """Whether the wall particles carry a fluid-like pressure (``sph``: the case's [sph]
+        options); without, they are the thesis' virtual particles at ρ0 and zero pressure."""
+        return sph.wall_pressure != "zero"
+
+    def pressure_rule(self, sph) -> str:
+        """``"zero"`` (ρ0, p = 0), ``"extrapolated"`` (:meth:`prepare` sets p, ρ and the
+        no-slip velocity from the fluid) or ``"state"`` (the equation of state of the wall's
+        own, integrated density)."""
+        if self.evolves_density:
+            return "state"
+        return "extrapolated" if self.has_pressure(sph) else "zero"
+
+    def placement(self, dx: float, h_fluid: float, particles, sph) -> WallPlacement:
+        """Walls with a pressure continue the fluid lattice: spacing dx, three layers (the
+        kernel's full depth), the first Δx_vp/2 outside the wall surface (the surface midway
+        between wall and fluid particles, as in DualSPHysics and Adami et al. 2012), h_vp = h.
+        Zero-pressure virtual particles (Liu & Liu 2003, the thesis): spacing dx/2, two
+        layers on the wall line, h_vp = 1.2·Δx_vp.  ``particles.boundary_spacing``,
+        ``particles.boundary_layers`` and ``sph.boundary_h_factor`` override each."""
+        pressure = self.has_pressure(sph)
+        spacing = (float(particles.boundary_spacing) if particles.boundary_spacing != "auto"
+                   else dx * (1.0 if pressure else 0.5))
+        layers = int(particles.boundary_layers) if particles.boundary_layers != "auto" else (3 if pressure else 2)
+        if sph.boundary_h_factor != "auto":
+            h = float(sph.boundary_h_factor) * spacing
+        else:
+            h = h_fluid if pressure else 1.2 * spacing
+        return WallPlacement(spacing, layers, 0.5 * spacing if pressure else 0.0, h)
+
+    def law(self, scales: WallScales, placement: WallPlacement, sph) -> NamedTuple:
+        """The repulsive force's constants (their type selects s(r)); none by default."""
+        return NoRepulsion()
+
+    def prepare(self, particles, wall_acc, v_visc, grid, kernel_id: int, support: float, symmetrize_max: bool,
+                gravity: tuple, eos: tuple, no_slip: bool, sph) -> None:
+        """Before every rate evaluation: the pressure rule.  Extrapolated walls get p, ρ and
+        the no-slip velocity from their fluid neighbours (Adami, Hu & Adams 2012); the others
+        need nothing (their ρ is ρ0 or integrated, p follows from the equation of state).
+        ``eos`` = (ρ0, B, γ)."""
+        if self.pressure_rule(sph) != "extrapolated":
+            return
+        s = particles
+        extrapolate_wall_pressure(s.x, s.v, s.rho, s.p, s.h, s.kind, wall_acc, v_visc, no_slip, *grid.arrays(),
+                                  kernel_id, support, symmetrize_max, gravity, *eos)
+
+
+def default_cutoff(treatment: WallTreatment, dx: float, placement: WallPlacement, sph) -> float:
+    """r0 [m] of a repulsive wall when ``cutoff = "auto"``.
+
+    Zero-pressure virtual particles (the thesis): r0 = dx/2, the initial fluid–wall distance
+    (the thesis used 5 mm at dx ≈ 10 mm).  Walls with a pressure: r0 = 0.75·Δx_vp — the fluid
+    starts Δx_vp from the first layer (no force at rest), while a particle squeezed between
+    two wall particles (Δx_vp/2 from each) still meets the repulsion: with r0 = Δx_vp/2 that
+    gap had no barrier and a Kishev impact pushed one particle through.
+    """
+    if treatment.has_pressure(sph):
+        return 0.75 * placement.spacing
+    return 0.5 * dx

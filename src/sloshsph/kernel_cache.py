@@ -1,0 +1,89 @@
+"""Numba's kernel cache: where compiled kernels are kept, and how a run makes sure it loads
+them instead of compiling them itself.
+
+* :func:`configure` (run when the package is imported): one cache folder per version of the
+  package's sources.  Numba invalidates a cached function when its own file changes, not when
+  a function it inlines from another module does: after an update that touched only
+  ``neighbors.py`` the probes would keep the old cell numbering.  ``NUMBA_CACHE_DIR`` set by
+  the user wins; otherwise the folder is ``$SLOSHSPH_CACHE_DIR`` (default
+  ``~/.cache/sloshsph``)/numba-<hash of the sources>.
+* :func:`refuse_compiling`: a context in which a kernel that Numba would compile (not found in
+  memory or in its cache) raises :class:`WouldCompile` instead (Numba's event API,
+  ``numba:compile``).
+* :func:`compile_in_child`: compile a case's kernels into the cache in a child process
+  (``python -m sloshsph.warm``), so that this process loads them — a process that has just
+  compiled the parallel kernels computes differently in the last bits from one that loads
+  them (README, "Long runs").
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+
+def configure() -> None:
+    """Point Numba's cache at the folder of this version of the sources (module docstring)."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return
+    digest = hashlib.sha1()
+    here = Path(__file__).resolve().parent
+    for path in sorted(here.rglob("*.py")):
+        digest.update(path.relative_to(here).as_posix().encode())
+        digest.update(path.read_bytes())
+    base = Path(os.environ.get("SLOSHSPH_CACHE_DIR", Path.home() / ".cache" / "sloshsph"))
+    folder = base / f"numba-{digest.hexdigest()[:16]}"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:  # read-only home: fall back to Numba's default (next to the sources)
+        return
+    import numba
+
+    numba.config.CACHE_DIR = str(folder)
+
+
+class WouldCompile(Exception):
+    """Raised inside :func:`refuse_compiling` where Numba was about to compile a kernel."""
+
+
+def refuse_compiling():
+    """Context in which compiling any kernel raises :class:`WouldCompile` (its name)."""
+    from numba.core import event as numba_event
+
+    class _Refusal(numba_event.Listener):
+        def on_start(self, event):
+            dispatcher = event.data.get("dispatcher")
+            raise WouldCompile(getattr(getattr(dispatcher, "py_func", None), "__qualname__", "?"))
+
+        def on_end(self, event):
+            pass
+
+    return numba_event.install_listener("numba:compile", _Refusal())
+
+
+def cache_folder() -> str:
+    """Where Numba keeps the compiled kernels (for messages)."""
+    import numba
+
+    return numba.config.CACHE_DIR or "next to the sources"
+
+
+def compile_in_child(case_toml: str) -> str | None:
+    """Compile the time loop's kernels for the case ``case_toml`` (its resolved TOML) into
+    Numba's cache in a child process; None when done, else why not (one line)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "case.toml"
+        path.write_text(case_toml)
+        try:
+            done = subprocess.run([sys.executable, "-m", "sloshsph.warm", str(path)],
+                                  capture_output=True, text=True)
+        except OSError as err:
+            return f"no child process: {err}"
+    if done.returncode == 0:
+        return None
+    lines = done.stderr.strip().splitlines()
+    return "the compiling process failed" + (f": {lines[-1]}" if lines else f" (exit {done.returncode})")

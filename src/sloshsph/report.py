@@ -1,0 +1,71 @@
+"""``report.html``: one self-contained file (plots embedded) with a run's summary, impacts,
+forces and configuration, to attach to an email."""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+
+from .io import atomic_write_text
+
+
+def _png(path: Path) -> str:
+    return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+
+def write_report(out: Path) -> Path:
+    """``report.html``: summary, impacts, force maxima, figures and configuration of a run
+    folder, in one file with the figures embedded (it can be attached to an email)."""
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    config = (out / "config.toml").read_text(encoding="utf-8") if (out / "config.toml").is_file() else ""
+    esc = html.escape
+    rows = [("case", summary.get("case")), ("status", summary.get("status")),
+            ("error", summary.get("error") or "—"),
+            ("particles", f"{summary.get('particles_fluid')} fluid + {summary.get('particles_boundary')} wall"),
+            ("simulated", f"{summary.get('simulated_seconds', 0):.4g} s in {summary.get('steps')} steps"),
+            ("wall time", f"{summary.get('wall_seconds', 0):.1f} s (+ {summary.get('compile_seconds', 0):.1f} s compile/load)"),
+            ("speed", f"{summary.get('particle_steps_per_second', 0):.3g} particle-steps/s on {summary.get('threads', '?')} threads"),
+            ("boundary / kernel / integrator", f"{summary.get('boundary')} / {summary.get('kernel')} / {summary.get('integrator')}"),
+            ("leaked / spilled / dropped particles",
+             f"{summary.get('leaked_particles')} / {summary.get('spilled_particles')} / {summary.get('dropped_particles', 0)}"),
+            ("version", f"sloshsph {summary.get('version')} — {summary.get('platform')}")]
+    if summary.get("resumed_at"):
+        rows.append(("resumed at", ", ".join(f"{t:.4g} s" for t in summary["resumed_at"])))
+    table = "".join(f"<tr><th>{esc(str(k))}</th><td>{esc(str(v))}</td></tr>" for k, v in rows)
+    maxima = "".join(f"<tr><td>{esc(name)}</td><td>{value:.5g}</td><td>{summary['probe_max_time'][name]:.4g}</td></tr>"
+                     for name, value in summary.get("probe_max", {}).items() if value is not None)
+    forces = "".join(f"<tr><td>{esc(name)}</td><td>{value:.5g}</td></tr>"
+                     for name, value in summary.get("force_max", {}).items())
+    impacts = ""
+    if (out / "impacts.csv").is_file():
+        lines = (out / "impacts.csv").read_text(encoding="utf-8").splitlines()
+        body = sorted((line.split(",") for line in lines[1:]), key=lambda r: -float(r[4]))[:15]
+        impacts = "".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>" for r in body)
+        head = "".join(f"<th>{esc(c)}</th>" for c in lines[0].split(","))
+        impacts = f"<h2>Largest impacts</h2><table><tr>{head}</tr>{impacts}</table>" if body else ""
+    figures = "".join(f'<figure><img src="{_png(out / name)}" alt="{name}"><figcaption>{name}</figcaption></figure>'
+                      for name in ("particles.png", "velocity.png", "probes.png") if (out / name).is_file())
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>sloshsph: {esc(str(summary.get('case')))}</title>
+<style>
+body {{ font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }}
+table {{ border-collapse: collapse; margin: 0.5em 0 1.5em; }}
+th, td {{ border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: left; font-size: 0.92em; }}
+th {{ background: #f3f3f3; }}
+img {{ max-width: 100%; }}
+figure {{ margin: 1em 0; }}
+pre {{ background: #f7f7f7; padding: 1em; overflow-x: auto; font-size: 0.85em; }}
+</style></head><body>
+<h1>{esc(str(summary.get('case')))}</h1>
+<table>{table}</table>
+<h2>Probe maxima</h2><table><tr><th>probe</th><th>max (SI)</th><th>at [s]</th></tr>{maxima}</table>
+{f'<h2>Largest force on each body [N/m, N·m/m]</h2><table><tr><th>component</th><th>max |value|</th></tr>{forces}</table>' if forces else ''}
+{impacts}
+<h2>Figures</h2>{figures}
+<h2>Configuration (config.toml)</h2><pre>{esc(config)}</pre>
+</body></html>
+"""
+    atomic_write_text(out / "report.html", page)
+    return out / "report.html"

@@ -1,0 +1,103 @@
+"""``summary.json``: what a run did, in numbers (its keys are a public interface: other tools
+read them — keep them, add rather than rename)."""
+
+from __future__ import annotations
+
+import platform
+
+import numba
+import numpy as np
+
+from . import __version__
+from .probes import impacts
+
+
+def versions() -> dict[str, str]:
+    import h5py
+
+    return {"python": platform.python_version(), "numpy": np.__version__, "numba": numba.__version__,
+            "h5py": h5py.__version__}
+
+
+def probe_series(sim) -> dict[str, np.ndarray]:
+    """The probe histories of a run: ``time`` [s] and one array per probe (SI units)."""
+    times, names = sim.loop.times, sim.parts.probes.names
+    data = {"time": np.asarray(times, float)}
+    values = np.asarray(sim.loop.rows, float).reshape(len(times), len(names))
+    for k, name in enumerate(names):
+        data[name] = values[:, k]
+    return data
+
+
+def force_series(sim) -> dict[str, np.ndarray]:
+    """The force histories: ``time`` and ``<body>_fx``, ``_fy`` [N/m], ``_mz`` [N·m/m]; empty
+    without forces."""
+    forces, rows = sim.parts.forces, sim.loop.force_rows
+    if forces is None or not rows:
+        return {}
+    values = np.asarray(rows, float)
+    return {"time": np.asarray(sim.loop.times, float), **{n: values[:, k] for k, n in enumerate(forces.names)}}
+
+
+def impact_events(sim, probe_data: dict) -> dict[str, list[dict]]:
+    """Every pressure transducer's impacts (:func:`sloshsph.probes.impacts`)."""
+    case = sim.case
+    return {probe.name: impacts(probe_data["time"], probe_data[probe.name], case.derived.impact_threshold,
+                                case.output.impact_separation)
+            for probe in case.probe if probe.type == "pressure"}
+
+
+NO_CHECKPOINT = object()  # summarize(checkpoint=…): the run has no checkpoint folder (no key)
+
+
+def summarize(sim, events: dict, checkpoint=NO_CHECKPOINT) -> dict:
+    """The summary of a finished (or stopped) run ``sim`` (:class:`sloshsph.simulation.Simulation`);
+    ``checkpoint``: the newest checkpoint's path relative to the output folder (None: the
+    folder is empty), or :data:`NO_CHECKPOINT`."""
+    case, loop = sim.case, sim.loop
+    s = sim.parts.engine.particles
+    leaked, spilled = sim.parts.leaks.counts()
+    names = sim.parts.probes.names
+    times = loop.times
+    values = np.asarray(loop.rows, float).reshape(len(times), len(names))
+    wall_total = loop.wall_before + sim.wall
+    steps = loop.steps
+    summary = {
+        "case": case.case.name,
+        "status": sim.status,
+        "error": sim.error,
+        "version": __version__,
+        "platform": f"{platform.python_implementation()} {platform.python_version()} on "
+                    f"{platform.system()} {platform.machine()}",
+        "versions": versions(),
+        "threads": numba.get_num_threads(),
+        "particles_fluid": s.n_fluid,
+        "particles_boundary": s.n_wall,
+        "boundary": case.sph.boundary,
+        "kernel": case.sph.kernel,
+        "integrator": case.time.integrator,
+        "simulated_seconds": loop.t,
+        "steps": steps,
+        "dt_min": loop.dt_min if steps else None,
+        "dt_max": loop.dt_max if steps else None,
+        "wall_seconds": wall_total,
+        "compile_seconds": loop.compile_seconds,
+        "particle_steps_per_second": s.n * steps / wall_total if wall_total > 0 and steps else 0.0,
+        "leaked_particles": leaked,
+        "spilled_particles": spilled + loop.spilled_out,
+        "dropped_particles": loop.dropped,
+        "probe_max": {name: float(np.max(values[:, k])) if len(times) else None for k, name in enumerate(names)},
+        "probe_max_time": {name: float(times[int(np.argmax(values[:, k]))]) if len(times) else None
+                           for k, name in enumerate(names)},
+        "resumed_at": loop.resumed_at,
+    }
+    if checkpoint is not NO_CHECKPOINT:
+        summary["checkpoint"] = checkpoint
+    if sim.snapshots_lost:
+        summary["snapshots_lost_before"] = loop.resumed_at[-1]
+    summary["impact_threshold"] = case.derived.impact_threshold
+    summary["impacts"] = {name: len(ev) for name, ev in events.items()}
+    forces = force_series(sim)
+    if forces:
+        summary["force_max"] = {name: float(np.max(np.abs(forces[name]))) for name in sim.parts.forces.names}
+    return summary
