@@ -32,12 +32,9 @@ from .config import builtin_case_names, case_to_toml
 from .engine import Engine
 from .errors import RunFailed
 from .io import SnapshotWriter, atomic_write_text, write_impacts_csv, write_json, write_probes_csv
-from .plots import write_run_plots
-from .report import write_report
 from .setup import Case, resolve_case
 from .simulation import simulate
 from .summary import NO_CHECKPOINT, force_series, impact_events, probe_series, summarize
-from .vtk import write_vtk
 
 IMPACT_COLUMNS = ["probe", "threshold", "start", "time", "peak", "rise_time", "duration", "impulse"]
 
@@ -155,6 +152,12 @@ def run(case: Case, out: str | Path | None = None, *, progress: bool | None = No
 def write_outputs(result: Result, sim) -> None:
     """probes.csv, forces.csv, impacts.csv, the figures, the ParaView files, summary.json and
     report.html of a run into its folder."""
+    # the figures' modules load matplotlib (~30 MiB and ~0.4 s): only a run that draws them
+    # pays for it, and only once its time loop is over
+    from .plots import write_run_plots
+    from .report import write_report
+    from .vtk import write_vtk
+
     out, case = result.out, sim.case
     write_probes_csv(out / "probes.csv", sim.parts.probes.names, sim.loop.times, sim.loop.rows)
     if sim.parts.forces is not None:
