@@ -1,24 +1,37 @@
-"""The validation suite's CI-sized run: every case runs, compares, and writes its outputs."""
+"""The validation suite's CI-sized run: every case runs, compares, and writes its outputs — in a
+clean clone, into the default folder, without touching a tracked file (the committed figures
+and results are the full suite's)."""
 
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 from sloshsph import validation
 
+ROOT = Path(__file__).resolve().parents[2]
 
-def test_validate_quick_runs_every_case(tmp_path):
-    result = subprocess.run([sys.executable, "-m", "sloshsph", "validate", "--quick", "-o", str(tmp_path / "v"),
-                             "--work", str(tmp_path / "work")], capture_output=True, text=True, timeout=900)
+
+def test_validate_quick_runs_every_case_and_leaves_the_clone_clean(tmp_path):
+    clone = tmp_path / "clone"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True, timeout=300)
+    result = subprocess.run([sys.executable, "-m", "sloshsph", "validate", "--quick", "--work", str(tmp_path / "work")],
+                            cwd=clone, capture_output=True, text=True, timeout=1200)
     assert "Traceback" not in result.stderr, result.stderr[-2000:]
     assert result.returncode == 0, result.stdout[-3000:]
-    text = (tmp_path / "v" / "RESULTS-quick.md").read_text()
+    out = clone / "validation"
+    text = (out / "RESULTS-quick.md").read_text()
     for name in validation.names():
         assert f"## {name}" in text
-        data = json.loads((tmp_path / "v" / "results" / f"{name}-quick.json").read_text())
+        data = json.loads((out / "results" / f"{name}-quick.json").read_text())
         assert data["checks"], name
-    figures = {p.name for p in (tmp_path / "v" / "figures").iterdir()}
-    assert {"dam-break-koshizuka.png", "spheric-10.png", "linear-sloshing.png", "convergence.png"} <= figures
+    figures = {p.name for p in (out / "figures").iterdir()}
+    assert {"dam-break-koshizuka-quick.png", "spheric-10-quick.png", "linear-sloshing-quick.png",
+            "convergence-quick.png"} <= figures
+    assert "figures/spheric-10-quick.png" in text and "figures/spheric-10.png" not in text
+    # nothing tracked was modified, nothing new is left unignored
+    status = subprocess.run(["git", "status", "--porcelain"], cwd=clone, capture_output=True, text=True, check=True)
+    assert status.stdout == "", status.stdout
 
 
 def test_validate_rejects_unknown_case():

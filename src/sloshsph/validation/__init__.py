@@ -3,7 +3,10 @@
 ``sloshsph validate [CASE ...] [--quick]`` runs each case at its validation resolution (or
 a CI-sized one with ``--quick``), compares with its reference and writes, in the output
 folder (default ``validation/``), one figure per case under ``figures/``, the numbers of each
-case under ``results/<case>.json`` and ``RESULTS.md`` rebuilt from all of them.  Every
+case under ``results/<case>.json`` and ``RESULTS.md`` rebuilt from all of them.  The quick
+suite's files carry the suffix ``-quick`` everywhere (``figures/<case>-quick.png``,
+``results/<case>-quick.json``, ``RESULTS-quick.md``, all ignored by git): only a full run
+writes the committed results and figures.  Every
 comparison reports a number (an error norm, a peak ratio, a timing shift, a frequency error)
 with the tolerance it is judged by; a quick run checks the machinery and loose bounds.
 """

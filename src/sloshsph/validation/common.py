@@ -42,7 +42,10 @@ def finish(ax, xlabel: str, ylabel: str, legend: bool = True) -> None:
 
 
 def save_figure(fig, ctx, name: str) -> str:
-    """Write ``figures/<name>.png`` and return its path relative to the results folder."""
-    fig.savefig(ctx.figures / f"{name}.png", dpi=120)
+    """Write ``figures/<name>.png`` (``<name>-quick.png`` for the CI-sized suite, which must
+    never overwrite the committed figures of the full one) and return its path relative to
+    the results folder."""
+    file = f"{name}-quick.png" if ctx.quick else f"{name}.png"
+    fig.savefig(ctx.figures / file, dpi=120)
     plt.close(fig)
-    return f"figures/{name}.png"
+    return f"figures/{file}"
