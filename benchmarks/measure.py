@@ -54,7 +54,9 @@ def measure_steps(name: str, dx: float | None, steps: int, overrides: list[str],
     from sloshsph.setup import resolve_case
     from sloshsph.simulation import build_parts, warm_up
 
-    case = resolve_case(name, ["output.snapshots=false", "output.plots=false", *overrides], dx=dx)
+    # the bare engine stepping, as before: no force series (its per-particle array is a run's)
+    case = resolve_case(name, ["output.snapshots=false", "output.plots=false", "output.forces=false", *overrides],
+                        dx=dx)
     start = time.perf_counter()
     parts = warm_up(build_parts(case))
     compile_s = time.perf_counter() - start

@@ -25,16 +25,19 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
+import psutil
 
 from . import __version__
 from .config import builtin_case_names, case_to_toml
 from .engine import Engine
-from .errors import RunFailed
+from .errors import CaseError, OutputError, RunFailed, output_error
 from .io import SnapshotWriter, atomic_write_text, write_impacts_csv, write_json, write_probes_csv
-from .setup import Case, resolve_case
+from .setup import Case, Estimate, estimate, resolve_case
 from .simulation import simulate
 from .summary import NO_CHECKPOINT, force_series, impact_events, probe_series, summarize
+from .threads import ThreadGovernor
 
 IMPACT_COLUMNS = ["probe", "threshold", "start", "time", "peak", "rise_time", "duration", "impulse"]
 
@@ -103,21 +106,44 @@ class Result:
         return pd.DataFrame(rows, columns=IMPACT_COLUMNS)
 
 
+def check_memory(case: Case, threads: int) -> Estimate:
+    """The run's :class:`~sloshsph.setup.Estimate`; a :class:`~sloshsph.errors.CaseError`
+    naming ``particles.dx`` where it needs more memory than the machine has available."""
+    est = estimate(case, threads)
+    available = psutil.virtual_memory().available
+    if est.memory > available:
+        raise CaseError(f"particles.dx: {case.particles.dx:g} m gives ~{est.particles:.3g} particles and needs ~"
+                        f"{est.memory / 2 ** 30:.3g} GiB of memory, more than the {available / 2 ** 30:.3g} GiB "
+                        "available; use a larger dx (or --force to run anyway)")
+    return est
+
+
 def run(case: Case, out: str | Path | None = None, *, progress: bool | None = None, console=None,
-        resume: bool = False, threads: int | None = None) -> Result:
+        resume: bool = False, threads: int | None = None, force: bool = False) -> Result:
     """Run ``case`` to its end time; with ``out``, write the output folder (README, "Output
     folder").  ``resume``: continue the run in ``out`` from its newest checkpoint (the case must
-    be the one in its ``config.toml``).  ``threads``: Numba threads for the run.
+    be the one in its ``config.toml``, but for a later ``time.end``: the run is extended).
+    ``threads``: Numba threads for the run; None: as many as the other processes leave cores
+    free, at most Numba's current count, adapted as the run goes (:mod:`sloshsph.threads`; the
+    results do not depend on it).  ``force``: run even where the estimate says the run needs
+    more memory than is available.
 
-    Raises :class:`~sloshsph.errors.RunFailed` (its ``result`` attribute holds what was
-    gathered) after writing every output so far when the run blows up; an interrupted run
-    (SIGINT/SIGTERM) writes a checkpoint and its outputs and returns with status
-    "interrupted"."""
+    Raises :class:`~sloshsph.errors.CaseError` before anything is written where the case cannot
+    run (no room for its grid, not enough memory), :class:`~sloshsph.errors.OutputError` where
+    ``out`` cannot be written, and :class:`~sloshsph.errors.RunFailed` (its ``result`` attribute
+    holds what was gathered) after writing every output so far when the run blows up; an
+    interrupted run (SIGINT/SIGTERM) writes a checkpoint and its outputs and returns with
+    status "interrupted"."""
     if threads is not None:
-        import numba
-
         numba.set_num_threads(int(threads))
+    governor = ThreadGovernor(most=numba.get_num_threads()) if threads is None else None
+    if force:
+        estimate(case, numba.get_num_threads())  # the grid's check still applies
+    else:
+        check_memory(case, numba.get_num_threads())
     out = Path(out) if out is not None else None
+    if out is not None and out.exists() and not out.is_dir():
+        raise OutputError(f"--output: {out} exists and is not a folder")
     config_text = case_to_toml(case)
     snapshots = None
     if out is not None and case.output.snapshots:
@@ -126,22 +152,36 @@ def run(case: Case, out: str | Path | None = None, *, progress: bool | None = No
                                   keep_first=keep_first)
 
     def start():
-        if out is not None:
+        if out is None:
+            return
+        try:
             out.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise output_error(out, err, "create") from None
+        try:
             atomic_write_text(out / "config.toml", config_text)
+        except OSError as err:
+            (out / "config.toml.tmp").unlink(missing_ok=True)
+            raise output_error(out, err, "write to") from None
 
     sim = simulate(case, out, progress=progress, console=console, resume=resume, snapshots=snapshots,
-                   on_start=start)
+                   on_start=start, governor=governor)
     series = probe_series(sim)
-    events = impact_events(sim, series)
+    events = impact_events(case, series)
     checkpoint = NO_CHECKPOINT
     if out is not None and (sim.checkpoint is not None or (out / "checkpoints").is_dir()):
         newest = sorted((out / "checkpoints").glob("checkpoint-*.npz"))
         checkpoint = str(newest[-1].relative_to(out)) if newest else None
     summary = summarize(sim, events, checkpoint)
+    if governor is not None:  # the largest count it could take, and the steps at each it took
+        summary["threads"] = governor.most
+        summary["thread_steps"] = {str(k): v for k, v in sorted(governor.steps_at.items())}
     result = Result(out, summary, series, force_series(sim), events, sim.parts.engine)
     if out is not None:
-        write_outputs(result, sim)
+        try:
+            write_outputs(result, sim)
+        except OSError as err:
+            raise output_error(err.filename or out, err) from None
     if sim.status == "failed":
         err = RunFailed(sim.error)
         err.result = result

@@ -7,6 +7,7 @@ input (the message names the key), 130 interrupted.
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 from typing import List, Optional
@@ -17,16 +18,33 @@ from rich.markup import escape
 from rich.table import Table
 
 from .config import PROBE_UNITS, builtin_case_names, case_to_toml, load_case_dict
-from .errors import CaseError, CheckpointError, CompareError, RunFailed, StudyError
+from . import __version__
+from .config import commented_toml
+from .errors import CaseError, CheckpointError, CompareError, OutputError, RunFailed, StudyError
 from .setup import resolve_case
 
+# plain (click) help: rich's markup would swallow the units in brackets ("[m]") and print
+# "<bool>" beside every flag
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
-                  help="SPH simulation of liquid sloshing and dam breaks, with wall loads.")
+                  rich_markup_mode=None, help="SPH simulation of liquid sloshing and dam breaks, with wall loads.")
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        out_console.print(f"sloshsph {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: bool = typer.Option(False, "--version", callback=_show_version, is_eager=True,
+                                       help="print the version and exit")) -> None:
+    """SPH simulation of liquid sloshing and dam breaks, with wall loads."""
 console = Console(stderr=True)
 out_console = Console()
 
 SET_HELP = "Override a case key, e.g. --set sph.boundary=lennard_jones (repeatable)."
-THREADS_HELP = "Numba threads for the time loop (default: all cores; results do not depend on it)"
+THREADS_HELP = ("Numba threads for the time loop (default: the cores other work leaves free, at most all, "
+                "adapted as the run goes; results do not depend on it)")
 
 
 def _use_threads(threads: Optional[int]) -> None:
@@ -64,12 +82,13 @@ def show_config(case: str = typer.Argument(..., help="built-in case name or TOML
                 set_: Optional[List[str]] = typer.Option(None, "--set", help=SET_HELP),
                 dx: Optional[float] = typer.Option(None, "--dx", help="particle spacing [m]"),
                 end_time: Optional[float] = typer.Option(None, "--end-time", help="end time [s]")) -> None:
-    """Print the fully resolved case (defaults < file < overrides) as TOML."""
+    """Print the fully resolved case (defaults < file < overrides) as TOML, each key with its
+    unit and meaning as a comment; the output runs as a case file."""
     try:
         resolved = resolve_case(case, set_ or [], dx=dx, end_time=end_time)
     except CaseError as err:
         _fail(str(err))
-    sys.stdout.write(case_to_toml(resolved))
+    sys.stdout.write(commented_toml(resolved))
 
 
 @app.command("run")
@@ -79,11 +98,17 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
                 dx: Optional[float] = typer.Option(None, "--dx", help="particle spacing [m]"),
                 end_time: Optional[float] = typer.Option(None, "--end-time", help="end time [s]"),
                 resume: Optional[Path] = typer.Option(None, "--resume", metavar="OUT",
-                                                      help="continue the run in OUT from its newest checkpoint"),
+                                                      help="continue the run in OUT from its newest checkpoint "
+                                                           "(with --end-time: extend it to that time)"),
                 quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
-                threads: Optional[int] = typer.Option(None, "--threads", min=1, help=THREADS_HELP)) -> None:
+                threads: Optional[int] = typer.Option(None, "--threads", min=1, help=THREADS_HELP),
+                force: bool = typer.Option(False, "--force", help="run even where the estimate needs more memory "
+                                                                  "than the machine has available")) -> None:
     """Run a case and write probes, snapshots, plots and a summary to the output folder."""
-    from .api import run
+    import numba
+
+    from .api import check_memory, run
+    from .setup import estimate
 
     try:
         if resume is not None:
@@ -101,15 +126,18 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
     verb = "resuming" if resume is not None else "running"
     console.print(f"[bold]{resolved.case.name}[/]: {escape(resolved.case.description)} ({verb})", highlight=False)
     try:
+        threads_now = numba.get_num_threads()
+        planned = estimate(resolved, threads_now) if force else check_memory(resolved, threads_now)
+        console.print(planned.line(threads_now), highlight=False, soft_wrap=True)
         result = run(resolved, out, progress=not quiet and resolved.output.progress, console=console,
-                     resume=resume is not None)
+                     resume=resume is not None, force=True, threads=threads)
     except RunFailed as err:
         console.print(f"[bold red]run failed:[/] {escape(str(err))}", highlight=False, soft_wrap=True)
         console.print(f"outputs written so far are in {out}/", highlight=False)
         if (out / "checkpoints").is_dir():
             console.print(f"the last good checkpoint is in {out / 'checkpoints'}/", highlight=False)
         raise typer.Exit(1)
-    except (CaseError, CheckpointError) as err:
+    except (CaseError, CheckpointError, OutputError) as err:
         _fail(str(err))
     summary = result.summary
     _print_summary(summary, out, {probe.name: PROBE_UNITS[probe.type] for probe in resolved.probe})
@@ -120,18 +148,23 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
 
 
 def _resumed_case(folder: Path, case, set_, dx, end_time, output):
-    """The case of the run in ``folder`` (its config.toml), checked against the arguments."""
-    if set_ or dx is not None or end_time is not None:
-        raise CaseError("--resume: a resumed run keeps its configuration; --set, --dx and --end-time "
-                        "are not taken")
+    """The case of the run in ``folder`` (its config.toml), checked against the arguments; with
+    ``end_time``, the same case to a later end (the run is extended)."""
+    if set_ or dx is not None:
+        raise CaseError("--resume: a resumed run keeps its configuration; --set and --dx are not taken "
+                        "(--end-time extends it)")
     if output is not None and output.resolve() != folder.resolve():
         raise CaseError("--resume: the run continues in its own folder; leave out -o")
+    if not folder.is_dir():
+        raise CaseError(f"--resume: {folder} is not a run's output folder (no config.toml)")
     try:
         resolved = _folder_case(folder)
     except CaseError as err:
         raise CaseError(f"--resume: {err}") from None
     if case is not None and case_to_toml(resolve_case(case)) != case_to_toml(resolved):
         raise CaseError(f"--resume: {case!r} is not the case of the run in {folder}; leave the case out")
+    if end_time is not None:
+        resolved = resolved.replace(end_time=end_time)
     return resolved, folder
 
 
@@ -149,13 +182,18 @@ def compare_command(folders: List[Path] = typer.Argument(..., help="output folde
         result = compare(folders, probe, output, window)
     except CompareError as err:
         _fail(str(err))
+    numbers = json.loads(output.with_suffix(".json").read_text())
+    unit = numbers.get("unit", "")
+    digits = 0 if unit == "Pa" else 4
     table = Table(show_header=True, header_style="bold")
-    for col in ("case", f"peak {probe} [Pa]", "at [s]", "reduction"):
+    for col in ("case", escape(f"peak {probe} [{unit}]"), "at [s]", "reduction"):
         table.add_column(col)
     for k, (name, info) in enumerate(result.items()):
-        table.add_row(name, f"{info['peak']:.0f}", f"{info['peak_time']:.3f}",
+        table.add_row(escape(name), f"{info['peak']:.{digits}f}", f"{info['peak_time']:.3f}",
                       "reference" if k == 0 else f"{info['reduction_percent']:.1f} %")
     out_console.print(table)
+    low, high = numbers["window"]
+    out_console.print(f"peaks over t = {low:.4g} … {'end' if high is None else f'{high:.4g}'} s", highlight=False)
     out_console.print(f"figure: {output}  numbers: {output.with_suffix('.json')}")
 
 
@@ -253,17 +291,14 @@ def sweep_command(study: str = typer.Argument(None, help="built-in study name or
 
 
 def _print_study(spec, outcome) -> None:
-    from .sweep import _label
+    from .plots import short_label
 
     def _short(value) -> str:
         return "—" if value is None or value != value else f"{value:.4g}"
 
     table = Table(show_header=True, header_style="bold")
     shown = spec.metrics[:6]
-    # whole tables or lists (a baffle list) only when no plain value names the runs
-    scalar = [k for k in spec.keys
-              if all(isinstance(r.params[k], (int, float, str, bool)) for r in spec.runs)]
-    keys = scalar or spec.keys
+    keys = spec.keys  # a whole table or list (a baffle list) by its short label: "vertical 0.1 m"
     table.add_column("run", no_wrap=True)
     for col in (*keys, *shown):
         table.add_column(col, overflow="fold", max_width=28)
@@ -272,7 +307,7 @@ def _print_study(spec, outcome) -> None:
         row = outcome.rows.get(run.name)
         if row is None:
             continue
-        table.add_row(run.name, *(escape(_label(run.params[k])) for k in keys),
+        table.add_row(run.name, *(escape(short_label(run.params[k])) for k in keys),
                       *(_short(row["metrics"].get(m, float("nan"))) for m in shown),
                       row["status"] if row["status"] == "completed" else f"[red]{row['status']}[/]")
     out_console.print(table)
@@ -377,6 +412,9 @@ def _print_summary(summary: dict, out: Path, units: dict[str, str]) -> None:
     table.add_row("leaked particles", str(summary["leaked_particles"]))
     if summary.get("spilled_particles"):
         table.add_row("spilled over the rim", str(summary["spilled_particles"]))
+    if summary.get("loads_from") is not None:
+        note = "" if summary["simulated_seconds"] >= summary["loads_from"] else "; the run ended before"
+        table.add_row("loads counted from", f"t = {summary['loads_from']:.4g} s (output.loads_from){note}")
     for name, value in summary["probe_max"].items():
         if value is not None:
             unit = f" {units[name]}" if name in units else ""

@@ -226,6 +226,12 @@ class OutputSection(_Section):
         600.0, ge=0, description="write a checkpoint every this many wall-clock seconds [s]; 0: off "
         "(a run also writes one when interrupted)")
     checkpoint_keep: int = Field(2, ge=1, description="checkpoints kept, the newest [-]")
+    final_checkpoint: bool = Field(True, description="write a checkpoint when the run completes, so that "
+                                   "sloshsph run --resume OUT --end-time T can extend it")
+    loads_from: Union[Auto, Annotated[float, Field(ge=0)]] = Field(
+        "auto", description="time from which loads count [s]: the maxima of summary.json, impacts.csv, the "
+        'report and compare; "auto": after the first acoustic period max(2·W, 4·H)/c0 (W, H the fluid\'s '
+        "width and height), when the weakly-compressible start rings")
 
 
 PROBE_UNITS = {"pressure": "Pa", "front": "m", "elevation": "m"}  # each probe type's reading
@@ -280,6 +286,8 @@ class MotionSection(_Section):
     delimiter: Union[str, None] = Field(",", description='table: column separator, one character ("": whitespace)')
     skip_rows: int = Field(0, ge=0, description="table: header rows to skip (# lines are skipped anyway)")
     segments: list[MotionSegment] = Field(default_factory=list, description="piecewise: the segments in time order")
+    hold_last: bool = Field(False, description="table: after the table's last time hold its last position "
+                            "(false: a run that goes on longer than the table is refused)")
 
     @field_validator("type")
     @classmethod
@@ -335,8 +343,10 @@ class Case(_Section):
 
 
 def _one_of(value: str, registry: dict) -> str:
+    """``value`` when it names an entry of ``registry``; the error lists them (the value the
+    user gave is added once, by :func:`_format_validation_error`)."""
     if value not in registry:
-        raise ValueError(f"must be one of {', '.join(repr(k) for k in registry)} (got {value!r})")
+        raise ValueError(f"must be one of {', '.join(repr(k) for k in registry)}")
     return value
 
 
@@ -352,10 +362,20 @@ def load_case_dict(source: str | Path) -> dict:
     """Read a case by built-in name or TOML path into a plain dict."""
     text, origin = None, str(source)
     path = Path(source)
+    if path.is_dir():
+        hint = (f"; it holds a run: sloshsph run {path / 'config.toml'} runs its case again, "
+                f"sloshsph run --resume {path} continues it") if (path / "config.toml").is_file() else \
+            "; give the case file (.toml) itself"
+        raise CaseError(f"case: {origin!r} is a folder, not a case file{hint}")
     if path.suffix == ".toml" or path.exists():
         if not path.is_file():
             raise CaseError(f"case: file {origin!r} not found")
-        text = path.read_text(encoding="utf-8")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            raise CaseError(f"case: {origin} is not a text (TOML) file") from None
+        except OSError as err:
+            raise CaseError(f"case: cannot read {origin} ({err.strerror or err})") from None
     else:
         folder = resources.files("sloshsph") / "cases"
         candidate = folder / f"{source}.toml"
@@ -483,6 +503,55 @@ def _format_validation_error(err: ValidationError) -> str:
 def case_to_toml(case: Case) -> str:
     """The fully resolved case as TOML (None-valued optional keys left out)."""
     return tomli_w.dumps(drop_none(case.model_dump()))
+
+
+def commented_toml(case: Case) -> str:
+    """The resolved case as TOML with each key's unit and meaning as a comment above it (the
+    field descriptions of this schema), without the internal ``case.source_dir``; it reads
+    back as the same case."""
+    lines = ["# The resolved case (defaults < case file < overrides); each key's unit and meaning above it.",
+             "# Run it as it is: sloshsph run this.toml"]
+    _commented_table(lines, case, "", None)
+    return "\n".join(lines) + "\n"
+
+
+def _commented_table(lines: list[str], model, path: str, header: str | None) -> None:
+    """``model``'s keys under ``header`` (None: the top level), then its tables and arrays of
+    tables."""
+    if header is not None:
+        lines += ["", header]
+    nested = []
+    for name, field in type(model).model_fields.items():
+        if (path, name) == ("case", "source_dir"):
+            continue
+        value = getattr(model, name)
+        if isinstance(value, Section):
+            nested.append((name, [value], False))
+        elif isinstance(value, list) and value and all(isinstance(v, Section) for v in value):
+            nested.append((name, value, True))
+        elif value is None or (isinstance(value, list) and not value and _holds_tables(field)):
+            continue
+        else:
+            if field.description:
+                lines.append(f"# {field.description}")
+            lines.append(f"{tomli_w.dumps({name: 0}).split('=')[0].strip()} = {_inline(drop_none(value))}")
+    for name, values, array in nested:
+        sub = f"{path}.{name}" if path else name
+        for value in values:
+            _commented_table(lines, value, sub, f"[[{sub}]]" if array else f"[{sub}]")
+
+
+def _inline(value) -> str:
+    """A TOML value on one line (arrays too: tomli_w spreads them over several)."""
+    if isinstance(value, list):
+        return "[" + ", ".join(_inline(v) for v in value) + "]"
+    return tomli_w.dumps({"v": value}).split("=", 1)[1].strip()
+
+
+def _holds_tables(field) -> bool:
+    """Whether a list field holds tables (an empty one is left out: ``[[…]]`` has no empty form)."""
+    args = getattr(field.annotation, "__args__", ())
+    return any(isinstance(a, type) and issubclass(a, Section) for a in args)
 
 
 def drop_none(value):

@@ -30,7 +30,7 @@ from .motion import build_motion
 from .neighbors import CellGrid
 from .physics.eos import hydrostatic_density, update_pressure
 from .physics.rates import PairConstants, compute_rates, summation_density, wall_loads
-from .setup import Case
+from .setup import Case, check_grid, grid_margin, sweep_box
 from .state import FLUID, WALL, Particles, permute_in_place, space
 
 
@@ -272,14 +272,10 @@ class Engine:
     def support_radius(self) -> float:
         return self.kernel.support * float(self.particles.h.max())
 
-    def _margin(self, radius: float) -> float:
-        walls = self.params.walls
-        return (walls.layers + 2) * walls.spacing + radius
-
     def _tank_box(self, k: Kinematics, radius: float, slack: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """The box around the tank where the pose ``k`` puts it, grown by the walls, a support
         radius and ``slack`` [m]."""
-        margin = self._margin(radius) + slack
+        margin = grid_margin(self.case, radius) + slack
         lower = self.tank.lower - margin
         upper = self.tank.upper + margin
         corners = np.array([[lower[0], lower[1]], [upper[0], lower[1]], [upper[0], upper[1]], [lower[0], upper[1]]])
@@ -288,31 +284,20 @@ class Engine:
 
     def _make_grid(self, radius: float | None = None) -> CellGrid:
         """A grid over the box the tank sweeps during the run when its motion is known in
-        advance (sampled every 5 ms), else over the tank where it is now with a slack of a
-        quarter of its size on every side (it then follows the tank, :meth:`ensure_grid`)."""
+        advance (:func:`sloshsph.setup.sweep_box`), else over the tank where it is now with a
+        slack of a quarter of its size on every side (it then follows the tank,
+        :meth:`ensure_grid`)."""
         size = self.support_radius() if radius is None else radius
-        margin = self._margin(size)
-        lower = self.tank.lower - margin
-        upper = self.tank.upper + margin
-        if self.motion.moves and self.motion.known_in_advance:
-            lower, upper = self._motion_envelope(lower, upper)
-        elif self.motion.moves:
+        if not self.motion.moves or self.motion.known_in_advance:
+            lower, upper = sweep_box(self.case, self.motion, grid_margin(self.case, size))
+        else:
             lower, upper = self._tank_box(self.kin, size, slack=0.25 * float(np.max(self.tank.upper - self.tank.lower)))
-        if not self.tank.roof:
-            upper = upper + np.array([0.0, 0.5 * (self.tank.upper[1] - self.tank.lower[1])])
+            if not self.tank.roof:
+                upper = upper + np.array([0.0, 0.5 * (self.tank.upper[1] - self.tank.lower[1])])
         single = self.case.sph.neighbors == "all_pairs"
+        if not single:
+            check_grid(self.case, lower, upper, size / 2)
         return CellGrid.covering(lower, upper, size, self.particles.n, single_cell=single)
-
-    def _motion_envelope(self, lower, upper):
-        """Box covering the tank box at every time of the run (sampled every 5 ms)."""
-        corners = np.array([[lower[0], lower[1]], [upper[0], lower[1]], [upper[0], upper[1]],
-                            [lower[0], upper[1]]])
-        lo, hi = lower.copy(), upper.copy()
-        for t in np.arange(0.0, self.case.time.end + 0.005, 0.005):
-            pts = transform(corners, self.motion.at(float(t)), self.pivot)
-            lo = np.minimum(lo, pts.min(axis=0))
-            hi = np.maximum(hi, pts.max(axis=0))
-        return lo, hi
 
     def ensure_grid(self) -> bool:
         """Rebuild the grid where the tank has left it (a motion not known in advance: the

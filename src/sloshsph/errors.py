@@ -9,6 +9,9 @@ them, the command line and the Python API catch them).
 * :class:`StudyError` — a bad study file or option (a :class:`CaseError`).
 * :class:`CompareError` — a folder given to ``compare`` is not a run, or lacks the probe.
 * :class:`CheckpointError` — no usable checkpoint, or one of another run.
+* :class:`OutputError` — a folder or file that cannot be created or written (read-only file
+  system, a file where a folder should be, no permission, disk full); the message names the
+  path (exit status 2).
 * :class:`RunFailed` — the simulation blew up; the message says which check failed, when and
   what to try (exit status 1).
 """
@@ -39,6 +42,22 @@ class CompareError(SloshError, ValueError):
 
 class CheckpointError(SloshError, ValueError):
     """No usable checkpoint, or one that belongs to another run."""
+
+
+class OutputError(SloshError, OSError):
+    """A folder or file that cannot be created or written; the message names the path."""
+
+
+def output_error(path, err: OSError, doing: str = "write") -> OutputError:
+    """One line for an operating-system error on ``path``: what could not be done, and why."""
+    from pathlib import Path
+
+    path = Path(path)
+    reason = err.strerror or str(err)
+    blocker = next((p for p in [path, *path.parents] if p.exists() and not p.is_dir()), None)
+    if blocker is not None and blocker != path:
+        reason = f"{blocker} is a file, not a folder"
+    return OutputError(f"--output: cannot {doing} {path} ({reason})")
 
 
 class RunFailed(SloshError, RuntimeError):

@@ -40,7 +40,7 @@ is integrated with the density.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -183,6 +183,11 @@ class IntegratorState:
 
     def relink(self, particles) -> None:
         """Point the fields that alias particle arrays at the particles' current arrays."""
+
+    def restarted(self) -> "IntegratorState":
+        """The same arrays with the scalars as ``init`` sets them: the state before a first
+        step (what the warm-up leaves behind, without a second set of arrays)."""
+        return replace(self, **{f.name: f.default for f in fields(self) if f.name in self.SCALARS})
 
 
 @dataclass

@@ -136,24 +136,39 @@ def _signed_percent(change: float) -> str:
     return "±0 %" if text in ("+0", "-0") else text.replace("-", "−") + " %"
 
 
-def plot_comparison(path: Path, runs: list, probe: str, peaks: dict) -> None:
-    """One probe's history for several runs on the same axes, peak reductions in the legend."""
+def plot_comparison(path: Path, runs: list, probe: str, peaks: dict, quantity: str = "pressure", unit: str = "Pa",
+                    window: tuple[float, float] | None = None, baffles_differ: bool = False) -> None:
+    """One probe's history for several runs on the same axes, the peaks (▼, over ``window``,
+    whose outside is shaded) and their changes against the first run in the legend."""
     fig, ax = plt.subplots(figsize=(9, 4.2), constrained_layout=True)
     top = []
+    digits = 0 if unit == "Pa" else 3
     for k, (name, data) in enumerate(runs):
         info = peaks[name]
-        label = f"{name}: peak {info['peak']:.0f} Pa"
+        label = f"{name}: peak {info['peak']:.{digits}f} {unit}"
         if k:
             label += f" ({_signed_percent(-info['reduction_percent'])} vs first)"
         ax.plot(data["time"], data[probe], lw=0.9, label=label)
         ax.plot(info["peak_time"], info["peak"], "v", color=ax.lines[-1].get_color(), ms=6)
         top.append(np.percentile(data[probe], 99.7))
     ax.set_ylim(top=max(max(top), max(p["peak"] for p in peaks.values()) * 1.05))
+    if window is not None:
+        t_all = np.concatenate([np.asarray(data["time"]) for _, data in runs])
+        t0, t1 = float(t_all.min()), float(t_all.max())
+        start, end = window[0], min(window[1], t1)
+        if start > t0:
+            ax.axvspan(t0, start, color="0.5", alpha=0.12, lw=0, label="outside the peak window")
+        if end < t1:
+            ax.axvspan(end, t1, color="0.5", alpha=0.12, lw=0)
+        ax.set_xlim(t0, t1)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"{probe} [Pa]")
+    ax.set_ylabel(f"{quantity} at {probe} [{unit}]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(f"pressure at {probe}: effect of the baffle", fontsize=11)
+    title = f"{quantity} at {probe}, {len(runs)} runs"
+    if baffles_differ:
+        title += ": effect of the baffle"
+    ax.set_title(title, fontsize=11)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
@@ -222,14 +237,39 @@ def _lines(path, study, done, values, metrics, key) -> None:
     plt.close(fig)
 
 
+def short_label(value) -> str:
+    """A parameter value as a reader names it: numbers and text as they are, an empty list
+    "none", a baffle by its shape and height ("vertical 0.1 m"), a list of them joined by "+",
+    another table as key=value pairs."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return f"{value:g}"
+    if isinstance(value, str):
+        return value
+    if isinstance(value, dict):
+        if "shape" in value:
+            height = value.get("height")
+            return f"{value['shape']} {height:g} m" if isinstance(height, (int, float)) and height else str(value["shape"])
+        return ", ".join(f"{k}={short_label(v)}" for k, v in value.items())
+    if isinstance(value, (list, tuple)):
+        if not value:
+            return "none"
+        if all(isinstance(v, dict) for v in value):
+            return " + ".join(short_label(v) for v in value)
+        return "[" + ", ".join(short_label(v) for v in value) + "]"
+    return str(value)
+
+
 def _bars(path, study, done, values, metrics) -> None:
-    """One bar per run; above each after the first its reduction 100·(1 − v/v_first) %."""
+    """One bar per run, named by its varied value; above each after the first its change
+    100·(v/v_first − 1) %."""
     text_keys = [k for k in study.keys if all(isinstance(run.params[k], str) for run in study.runs)]
 
     def label(run):
         if text_keys:
             return str(run.params[text_keys[0]])
-        return run.name
+        return "; ".join(short_label(run.params[k]) for k in study.keys)
 
     names = [label(run) for run in done]
     fig, axes = _panels(len(metrics), width=max(4.2, 0.9 * len(done) + 1.5), height=3.6)

@@ -22,9 +22,10 @@ import numpy as np
 from . import config
 from .boundaries import BOUNDARIES, WallPlacement, WallScales, WallTreatment
 from .errors import CaseError, GeometryError
-from .geometry import Tank, baffle_polygon, build_tank, fill_boxes
+from .geometry import Tank, baffle_polygon, build_tank, fill_boxes, wall_particles
 from .kernels import KERNELS, Kernel
-from .motion import build_motion
+from .frames import transform
+from .motion import Motion, Table, build_motion
 from .physics.eos import tait_b
 from .physics.rates import DIFFUSION
 
@@ -53,6 +54,9 @@ class Parameters:
     pivot : the motion's pivot in the tank frame [m]
     stable_dt : the largest fixed Δt accepted [s]: min(0.4·h/c0, 0.4·sqrt(h/g), 0.125·h²/ν)
     impact_threshold : the pressure above which a transducer records an impact [Pa]
+    loads_from : the time from which loads count [s] (``output.loads_from``; "auto": the first
+        acoustic period max(2·W, 4·H)/c0 of the fluid, W its width and H its height — the
+        slowest acoustic modes of a closed box and of a layer over a floor)
     """
 
     dim: int
@@ -78,6 +82,7 @@ class Parameters:
     pivot: tuple
     stable_dt: float
     impact_threshold: float
+    loads_from: float
 
 
 def gravity_vector(fluid) -> tuple[float, float]:
@@ -124,13 +129,19 @@ def derive(case: config.Case) -> Parameters:
         threshold = rho0 * g * height
     else:
         threshold = rho0 * (c0 / 10.0) ** 2
+    if case.output.loads_from != "auto":
+        loads_from = float(case.output.loads_from)
+    else:
+        width = max((min(x1, tank.upper[0]) - max(x0, tank.lower[0]) for x0, x1, _, _ in boxes), default=0.0)
+        loads_from = max(2.0 * width, 4.0 * (height - float(tank.lower[1]))) / c0
     return Parameters(dim=DIM, rho0=rho0, gamma=gamma, sound_speed=c0, tait_b=tait_b(rho0, c0, gamma),
                       gravity=gravity, g=g, dx=dx, h=h, kernel=KERNELS[case.sph.kernel], treatment=treatment,
                       walls=walls, law=law, pressure_rule=treatment.pressure_rule(case.sph),
                       nu=case.fluid.viscosity if case.sph.laminar_viscosity else 0.0,
                       diffusion=DIFFUSION[case.sph.density_diffusion.type], delta=case.sph.density_diffusion.delta,
                       tank=tank, fill_boxes=boxes, max_fluid_height=height,
-                      pivot=(float(pivot[0]), float(pivot[1])), stable_dt=stable, impact_threshold=threshold)
+                      pivot=(float(pivot[0]), float(pivot[1])), stable_dt=stable, impact_threshold=threshold,
+                      loads_from=float(loads_from))
 
 
 class Case(config.Case):
@@ -219,4 +230,186 @@ def check_geometry(case: Case) -> None:
         raise CaseError(f"time.dt: {case.time.dt:g} s is above the stability limit {params.stable_dt:.3g} s "
                         "(CFL 0.4·h/c0, force and viscous limits); use a smaller dt or \"auto\"")
     if case.motion.type != "none":
-        build_motion(case)  # reads and checks a table file, segment order
+        motion = build_motion(case)  # reads and checks a table file, segment order
+        if isinstance(motion, Table) and not case.motion.hold_last and motion.t1 < case.time.end - 1e-9:
+            raise CaseError(f"motion.file: the table ends at t = {motion.t1:g} s, before the run does (time.end = "
+                            f"{case.time.end:g} s); extend the table, shorten the run, or set motion.hold_last = "
+                            "true to hold its last position")
+
+
+# --------------------------------------------------------------------------------------------
+# the box the tank sweeps, and what a run will cost
+# --------------------------------------------------------------------------------------------
+def sweep_box(case: Case, motion: Motion, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """The box (lower, upper corners) [m] that the tank, grown by ``margin``, covers at every
+    time of the run (its motion sampled every 5 ms), with room above an open tank for the
+    spray (half the tank's height)."""
+    tank = case.derived.tank
+    lower = tank.lower - margin
+    upper = tank.upper + margin
+    if motion.moves:
+        corners = np.array([[lower[0], lower[1]], [upper[0], lower[1]], [upper[0], upper[1]], [lower[0], upper[1]]])
+        pivot = np.asarray(case.derived.pivot, float)
+        lo, hi = lower.copy(), upper.copy()
+        for t in np.arange(0.0, case.time.end + 0.005, 0.005):
+            pts = transform(corners, motion.at(float(t)), pivot)
+            lo = np.minimum(lo, pts.min(axis=0))
+            hi = np.maximum(hi, pts.max(axis=0))
+        lower, upper = lo, hi
+    if not tank.roof:
+        upper = upper + np.array([0.0, 0.5 * (tank.upper[1] - tank.lower[1])])
+    return lower, upper
+
+
+def grid_margin(case: Case, radius: float) -> float:
+    """How far beyond the tank's walls the neighbour grid reaches [m]: the wall layers, two more
+    spacings and a support radius."""
+    walls = case.derived.walls
+    return (walls.layers + 2) * walls.spacing + radius
+
+
+MAX_CELLS = 2 ** 31 - 1  # the grid's cell_start is int32
+
+
+def grid_cells(lower, upper, size: float) -> float:
+    """Cells of a grid over ``lower``–``upper`` with cells of edge ``size`` (inf when the box
+    is not finite)."""
+    extent = np.asarray(upper, float) - np.asarray(lower, float)
+    if not np.all(np.isfinite(extent)):
+        return math.inf
+    return float(np.prod(np.maximum(1.0, np.ceil(extent / size))))
+
+
+def check_grid(case: Case, lower, upper, size: float) -> float:
+    """The cell count of the grid over the box, or a :class:`~sloshsph.errors.CaseError`
+    naming the motion where the box is absurd (a table in other units, a typo of 1e300)."""
+    cells = grid_cells(lower, upper, size)
+    if cells > MAX_CELLS:
+        key = "motion.file" if case.motion.type == "table" else "motion"
+        extent = np.asarray(upper, float) - np.asarray(lower, float)
+        raise CaseError(f"{key}: the tank's motion sweeps a box of {extent[0]:.3g} × {extent[1]:.3g} m; its "
+                        f"neighbour grid would need {cells:.3g} cells (at most {MAX_CELLS}) — check the motion's "
+                        "values and units (metres, degrees)")
+    return cells
+
+
+# the speed the estimates assume: benchmark-dam-break ran at 7.8·10⁶ particle-steps/s on the
+# project's 2 cores (benchmarks/RESULTS.md), ~3.9·10⁶ per thread
+RATE_PER_THREAD = 3.9e6
+# memory: ~160 MiB of Python, NumPy and Numba, ~190 B per particle above it at 10⁶ particles
+# (benchmarks/RESULTS.md: 347 B/p in all; python -m benchmarks.measure --floor), 4 B per cell
+BASE_MEMORY = 160 * 2 ** 20
+BYTES_PER_PARTICLE = 200
+BYTES_PER_CELL = 4
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What a run will take, estimated before its particles are built.
+
+    fluid, walls : particle counts;  cells : of the neighbour grid;  memory : peak bytes;
+    steps : time steps to the end time;  seconds : wall time at ``RATE_PER_THREAD``·threads."""
+
+    fluid: int
+    walls: int
+    cells: int
+    memory: float
+    steps: int
+    seconds: float
+
+    @property
+    def particles(self) -> int:
+        return self.fluid + self.walls
+
+    def line(self, threads: int) -> str:
+        """One line for the terminal."""
+        return (f"~{_count(self.particles)} particles ({_count(self.fluid)} fluid + {_count(self.walls)} wall), "
+                f"~{_bytes(self.memory)} of memory, ~{_count(self.steps)} steps, ~{_duration(self.seconds)} on "
+                f"{threads} thread{'s' if threads != 1 else ''}")
+
+
+def _count(n: int) -> str:
+    """An integer with its thousands apart: 1 234 567."""
+    return f"{n:,}".replace(",", " ")
+
+
+def _bytes(n: float) -> str:
+    for unit, size in (("GiB", 2 ** 30), ("MiB", 2 ** 20)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n / 1024:.3g} KiB"
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 60:
+        return f"{max(seconds, 1):.0f} s"
+    if seconds < 3600:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 86400 * 2:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 86400:.1f} days"
+
+
+def _clip(polygon: np.ndarray, box) -> np.ndarray:
+    """A polygon clipped to the rectangle ``box`` = (x0, x1, y0, y1) (Sutherland & Hodgman 1974)."""
+    x0, x1, y0, y1 = box
+    edges = [(0, x0, 1.0), (0, x1, -1.0), (1, y0, 1.0), (1, y1, -1.0)]  # axis, value, inside side
+    points = [tuple(p) for p in polygon]
+    for axis, value, side in edges:
+        if not points:
+            break
+        clipped = []
+        for k, cur in enumerate(points):
+            prev = points[k - 1]
+            inside_cur = side * (cur[axis] - value) >= 0
+            inside_prev = side * (prev[axis] - value) >= 0
+            if inside_cur != inside_prev:
+                f = (value - prev[axis]) / (cur[axis] - prev[axis])
+                clipped.append(tuple(prev[a] + f * (cur[a] - prev[a]) for a in range(2)))
+            if inside_cur:
+                clipped.append(cur)
+        points = clipped
+    return np.asarray(points, float).reshape(-1, 2)
+
+
+def _area(polygon: np.ndarray) -> float:
+    if len(polygon) < 3:
+        return 0.0
+    x, y = polygon[:, 0], polygon[:, 1]
+    return 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
+
+
+def estimate(case: Case, threads: int) -> Estimate:
+    """Particles, grid, memory, steps and wall time of a run of ``case``, from its geometry
+    alone (no fluid particle is built): the fluid is the fill blocks' area inside the tank less
+    the baffles', over dx²; the tank's wall layers are laid out (lines only) and counted, a
+    baffle's particles are its outline and area over the spacing; the steps end/(CFL·h/c0) (the
+    acoustic limit, which sets the adaptive step of these flows: benchmark-dam-break takes
+    6 342 steps where this says 6 270).  A :class:`~sloshsph.errors.CaseError` where the
+    motion's box cannot hold a grid."""
+    d = case.derived
+    tank = d.tank
+    dx = case.particles.dx
+    fluid_area = sum(_area(_clip(tank.vertices, box)) for box in d.fill_boxes)
+    baffles = [baffle_polygon(b, tank) for b in case.baffle]
+    fluid_area = max(fluid_area - sum(_area(p) for p in baffles), 0.0)
+    spacing = d.walls.spacing
+    # the tank's wall layers are cheap to lay out (a line per layer): counted exactly; a baffle's
+    # outline and interior lattice by its perimeter and area
+    walls = len(wall_particles(tank, spacing, d.walls.layers, d.walls.first_offset)) + \
+        sum(_area(p) / spacing ** 2 + _perimeter(p) / spacing for p in baffles)
+    fluid = fluid_area / dx ** 2
+    radius = d.kernel.support * max(d.h, d.walls.h)
+    lower, upper = sweep_box(case, build_motion(case), grid_margin(case, radius))
+    cells = check_grid(case, lower, upper, radius / 2)
+    n = fluid + walls
+    dt = float(case.time.dt) if case.time.dt != "auto" else case.time.cfl * min(d.h, d.walls.h) / d.sound_speed
+    steps = case.time.end / dt
+    memory = BASE_MEMORY + BYTES_PER_PARTICLE * n + BYTES_PER_CELL * cells
+    seconds = n * steps / (RATE_PER_THREAD * max(1, threads))
+    return Estimate(int(round(fluid)), int(round(walls)), int(cells), float(memory), int(math.ceil(steps)),
+                    float(seconds))
+
+
+def _perimeter(polygon: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.roll(polygon, -1, axis=0) - polygon, axis=1)))

@@ -15,6 +15,7 @@ A snapshot writer is anything with ``write(t, particles, kinematics, pivot)``, `
 from __future__ import annotations
 
 import gc
+import json
 import math
 import signal
 import time
@@ -148,11 +149,12 @@ class _Replay:
 def warm_up(parts: Parts) -> Parts:
     """Compile (or load from the cache) every kernel of the time loop without changing the
     particles: two integrator steps with Δt = 0 (every update adds 0), the time step, the
-    blow-up and leak checks, the probes and the forces.  Returns the parts with a fresh
-    integrator state (the steps marked theirs as started)."""
+    blow-up and leak checks, the probes and the forces.  Returns the parts with the integrator
+    state as before a first step (the warm-up's steps marked it as started; its arrays are
+    reused: no second set of them)."""
     engine, integrator = parts.engine, parts.integrator
     replay = _Replay(engine)
-    state = integrator.init(engine.particles)
+    state = parts.state
     for _ in range(2):  # the leap-frog's predictor runs from its second step on
         integrator.step(state, engine.particles, replay, 0.0, dt=0.0)
     engine.time_step()
@@ -164,7 +166,7 @@ def warm_up(parts: Parts) -> Parts:
         parts.leaks.update()  # the fluid starts inside the tank: marks nothing
     if parts.forces is not None:
         parts.forces.sample()
-    return parts._replace(state=integrator.init(engine.particles))
+    return parts._replace(state=state.restarted())
 
 
 def _loaded_parts(case: Case) -> Parts | None:
@@ -233,6 +235,14 @@ class Loop:
 
     SCALARS = ("t", "steps", "next_probe", "next_snap", "next_checkpoint", "dt_min", "dt_max",
                "wall_before", "compile_seconds", "dropped", "spilled_out", "resumed_at")
+
+
+def resume_digest(case: Case) -> str:
+    """What a checkpoint's configuration must match for ``--resume``: the resolved case
+    without its end time (a resumed run may go on longer)."""
+    data = case.model_dump()
+    data["time"] = {k: v for k, v in data["time"].items() if k != "end"}
+    return config_digest(json.dumps(data, sort_keys=True, default=str))
 
 
 def checkpoint_arrays(parts: Parts, loop: Loop) -> dict[str, np.ndarray]:
@@ -342,15 +352,19 @@ class Simulation:
 
 
 def simulate(case: Case, out: Path | None = None, progress: bool | None = None, console=None,
-             resume: bool = False, snapshots=None, on_start=None) -> Simulation:
+             resume: bool = False, snapshots=None, on_start=None, governor=None) -> Simulation:
     """Run a case to ``case.time.end``.  ``out``: where checkpoints go (None: none);
     ``resume``: continue from the newest checkpoint in ``out`` (the case must be its own);
     ``snapshots``: a factory ``(keep_first) -> writer`` of the snapshot writer (module
     docstring; None: no snapshots); ``on_start()``: called once the checkpoint to resume from
-    is found and checked, before anything is built (the caller writes its folder then).
+    is found and checked, before anything is built (the caller writes its folder then);
+    ``governor``: a :class:`sloshsph.threads.ThreadGovernor` that adapts the thread count to the
+    free cores as the run goes (None: the count stays as it is).
     An interrupt (SIGINT/SIGTERM) or a blow-up ends the run with a checkpoint where possible
-    and the status says so; nothing is raised for them."""
-    digest = config_digest(case_to_toml(case))
+    and the status says so; nothing is raised for them.  A resumed run may have a later end time
+    than the run it continues (the checkpoint's configuration is compared without it): it goes
+    on to the new end."""
+    digest = resume_digest(case)
     checkpoint = None
     if resume:
         if out is None:
@@ -359,6 +373,11 @@ def simulate(case: Case, out: Path | None = None, progress: bool | None = None, 
         if meta.get("config") != digest:
             raise CheckpointError(f"--resume: the checkpoint {path.name} belongs to another configuration "
                                   f"than {out / 'config.toml'}")
+        # a completed run's last checkpoint lies up to a step past its end: resuming it only
+        # writes the outputs again; an end before the checkpoint would go back in time
+        if meta["t"] > case.time.end + (meta.get("dt_max") or 0.0) + 1e-12:
+            raise CheckpointError(f"--end-time: {case.time.end:g} s is before the run's checkpoint at t = "
+                                  f"{meta['t']:.6g} s; give a later end time")
         checkpoint = (meta, arrays)
     if on_start is not None:
         on_start()
@@ -366,6 +385,8 @@ def simulate(case: Case, out: Path | None = None, progress: bool | None = None, 
     show = output.progress if progress is None else progress
     loop = Loop()
     parts, loop.compile_seconds = ready(case, console)
+    if governor is not None:
+        governor.start()
     if checkpoint is not None:
         parts = restore(parts, loop, *checkpoint)
     elif output.checkpoint_interval > 0:
@@ -381,10 +402,13 @@ def simulate(case: Case, out: Path | None = None, progress: bool | None = None, 
     wall_start = time.perf_counter()
     last_checkpoint_wall = wall_start
 
+    last_checkpoint_step = -1
+
     def save_checkpoint():
-        nonlocal last_checkpoint, last_checkpoint_wall
+        nonlocal last_checkpoint, last_checkpoint_wall, last_checkpoint_step
         if out is None:
             return
+        last_checkpoint_step = loop.steps
         if writer is not None:
             writer.flush()
         current = parts._replace(state=state)
@@ -415,6 +439,8 @@ def simulate(case: Case, out: Path | None = None, progress: bool | None = None, 
                                     "blown up: try a larger sound speed or a smaller time.cfl")
                 loop.t = t + dt
                 loop.steps += 1
+                if governor is not None:
+                    governor.tick()
                 loop.dt_min, loop.dt_max = min(loop.dt_min, dt), max(loop.dt_max, dt)
                 if loop.steps % 20 == 0:
                     _check(engine, leaks, loop, state)
@@ -431,8 +457,12 @@ def simulate(case: Case, out: Path | None = None, progress: bool | None = None, 
                     save_checkpoint()
                     while loop.next_checkpoint <= loop.t + 1e-12:
                         loop.next_checkpoint += output.checkpoint_interval
+        if status == "completed" and output.final_checkpoint and last_checkpoint_step != loop.steps:
+            save_checkpoint()  # what `sloshsph run --resume OUT --end-time T` extends
     except RunFailed as err:
         status, error = "failed", str(err)
+    except OSError as err:  # a checkpoint or snapshot that cannot be written (disk full, read-only)
+        status, error = "failed", f"cannot write {err.filename or out} ({err.strerror or err})"
     except KeyboardInterrupt:
         status, error = "interrupted", f"interrupted at t = {loop.t:.5g} s"
     finally:

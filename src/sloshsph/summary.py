@@ -1,5 +1,9 @@
 """``summary.json``: what a run did, in numbers (its keys are a public interface: other tools
-read them — keep them, add rather than rename)."""
+read them — keep them, add rather than rename).
+
+The load maxima (``probe_max``, ``probe_max_time``, ``force_max``) and the impacts count from
+``loads_from`` [s] on (``output.loads_from``; by default the first acoustic period, when a
+weakly-compressible start rings), which the summary states."""
 
 from __future__ import annotations
 
@@ -39,12 +43,14 @@ def force_series(sim) -> dict[str, np.ndarray]:
     return {"time": np.asarray(sim.loop.times, float), **{n: values[:, k] for k, n in enumerate(forces.names)}}
 
 
-def impact_events(sim, probe_data: dict) -> dict[str, list[dict]]:
-    """Every pressure transducer's impacts (:func:`sloshsph.probes.impacts`)."""
-    case = sim.case
-    return {probe.name: impacts(probe_data["time"], probe_data[probe.name], case.derived.impact_threshold,
-                                case.output.impact_separation)
-            for probe in case.probe if probe.type == "pressure"}
+def impact_events(case, probe_data: dict) -> dict[str, list[dict]]:
+    """Every pressure transducer's impacts (:func:`sloshsph.probes.impacts`) whose peak comes
+    at or after ``output.loads_from`` (the start-up's acoustic ringing is not an impact)."""
+    start = case.derived.loads_from
+    return {probe.name: [ev for ev in impacts(probe_data["time"], probe_data[probe.name],
+                                              case.derived.impact_threshold, case.output.impact_separation)
+                         if ev["time"] >= start - 1e-12]
+            for probe in case.probe if probe.type == "pressure" and probe.name in probe_data}
 
 
 NO_CHECKPOINT = object()  # summarize(checkpoint=…): the run has no checkpoint folder (no key)
@@ -58,8 +64,10 @@ def summarize(sim, events: dict, checkpoint=NO_CHECKPOINT) -> dict:
     s = sim.parts.engine.particles
     leaked, spilled = sim.parts.leaks.counts()
     names = sim.parts.probes.names
-    times = loop.times
-    values = np.asarray(loop.rows, float).reshape(len(times), len(names))
+    loads_from = case.derived.loads_from
+    window = np.asarray(loop.times, float) >= loads_from - 1e-12  # loads count from loads_from on
+    times = np.asarray(loop.times, float)[window]
+    values = np.asarray(loop.rows, float).reshape(len(loop.times), len(names))[window]
     wall_total = loop.wall_before + sim.wall
     steps = loop.steps
     summary = {
@@ -95,9 +103,12 @@ def summarize(sim, events: dict, checkpoint=NO_CHECKPOINT) -> dict:
         summary["checkpoint"] = checkpoint
     if sim.snapshots_lost:
         summary["snapshots_lost_before"] = loop.resumed_at[-1]
+    summary["loads_from"] = loads_from
     summary["impact_threshold"] = case.derived.impact_threshold
     summary["impacts"] = {name: len(ev) for name, ev in events.items()}
     forces = force_series(sim)
     if forces:
-        summary["force_max"] = {name: float(np.max(np.abs(forces[name]))) for name in sim.parts.forces.names}
+        keep = forces["time"] >= loads_from - 1e-12
+        summary["force_max"] = {name: float(np.max(np.abs(forces[name][keep]))) if keep.any() else None
+                                for name in sim.parts.forces.names}
     return summary

@@ -313,7 +313,8 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
     """Run one case of a study (on a Dask worker or here) and return its row.
 
     ``threads``: Numba threads for this run; a dict {host: worker threads on that host} lets
-    each worker take its share of its own machine's cores.  A run that fails (blow-up, bad
+    each worker take its share of its own machine's cores, and None all of them — both adapted
+    to the load as the run goes (:mod:`sloshsph.threads`); a count is kept as it is.  A run that fails (blow-up, bad
     input, any error) returns a row with status "failed" and the error; only an interrupt
     propagates.  ``run.json`` is written last, atomically: the run is complete when it exists.
     """
@@ -327,7 +328,8 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
     start = time.perf_counter()
     try:
         case = resolve_case(case_data)
-        result = run(case, folder, progress=False)
+        # a count the user gave is kept; the default share of the machine adapts to the load
+        result = run(case, folder, progress=False, threads=threads if isinstance(threads, int) else None)
         if result.summary["status"] == "interrupted":
             raise KeyboardInterrupt
         row["metrics"] = metrics_of(result, columns, metrics_from)
@@ -573,8 +575,6 @@ def _record(study: Study, out: Path, rows: dict, ran: list, row: dict, bar) -> N
 
 
 def _run_serial(study, out, todo, rows, ran, threads, bar) -> None:
-    if threads is None:
-        threads = os.cpu_count() or 1
     for run in todo:
         if bar is not None:
             bar.running(1)
@@ -596,8 +596,11 @@ def _run_dask(study, out, todo, rows, ran, scheduler, workers, threads, bar) -> 
             raise StudyError(f"--scheduler: cannot reach a Dask scheduler at {scheduler} ({err})") from None
     else:
         n = workers or os.cpu_count() or 1
+        # no dashboard; the scheduler's own HTTP server (health, metrics) on a free port: on its
+        # default 8787 a second study at once made Dask warn "Port 8787 is already in use"
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                               silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
         if threads is None:

@@ -18,7 +18,7 @@ from sloshsph.io import read_probes_csv, read_snapshots
 from sloshsph.kernels import KERNELS
 from sloshsph.api import run
 
-TIMING = {"threads", "wall_seconds", "compile_seconds", "particle_steps_per_second"}  # summary keys that vary
+TIMING = {"threads", "thread_steps", "wall_seconds", "compile_seconds", "particle_steps_per_second"}  # summary keys that vary
 
 
 @pytest.mark.parametrize("name", builtin_case_names())
@@ -76,7 +76,7 @@ def test_threads_option_sets_the_count_and_not_the_result(tmp_path):
         out = tmp_path / f"t{threads}"
         result = subprocess.run([sys.executable, "-m", "sloshsph", "run", "benchmark-dam-break", "--dx", "0.05",
                                  "--end-time", "0.05", "--set", "output.snapshots=false",
-                                 "--threads", str(threads), "-q", "-o", str(out)],
+                                 "--set", "output.loads_from=0", "--threads", str(threads), "-q", "-o", str(out)],
                                 capture_output=True, text=True, timeout=300)
         assert result.returncode == 0, result.stderr
         # the printed summary gives the probe maxima with their units (the case has a

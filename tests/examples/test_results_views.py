@@ -145,7 +145,9 @@ def test_compare_writes_standard_json(folder, tmp_path):
     result = CliRunner().invoke(app, ["compare", str(folder), str(folder), "--probe", "left_20mm", "-o", str(out)])
     assert result.exit_code == 0, result.output
     twice = json.loads(out.with_suffix(".json").read_text(), parse_constant=refuse)
-    assert len(twice["runs"]) == 2 and twice["window"] is None
+    # without --from/--to the window starts where the runs' loads count (summary.json loads_from)
+    loads_from = json.loads((folder / "summary.json").read_text())["loads_from"]
+    assert len(twice["runs"]) == 2 and twice["window"] == [loads_from, None] and loads_from > 0
 
 
 def test_comparison_legend_signs():

@@ -7,7 +7,8 @@
 
 Each case runs at its default resolution for about 50 steps (``time.end`` = 50 × the acoustic
 step CFL·h/c0, or 50 × a fixed ``time.dt``), with probes and forces sampled 20 times, outputs
-to files off (snapshots, plots, ParaView, report).  What is stored, in
+to files off (snapshots, plots, ParaView, report), and the load maxima taken over the whole
+run (``output.loads_from = 0``: the short run ends within the start-up the default leaves out).  What is stored, in
 ``reference/<case>.json``: the step count, the summary's values other than timings and
 versions, the probe and force histories at full precision, and of the final particle state
 (``x``, ``v``, ``rho``, ``p``, ``h`` in the particles' original order) a SHA-256 of each array's
@@ -40,7 +41,7 @@ HERE = Path(__file__).resolve().parent
 REFERENCE = HERE / "reference"
 STEPS = 50
 SAMPLES = 20
-TIMING = {"threads", "wall_seconds", "compile_seconds", "particle_steps_per_second", "platform",
+TIMING = {"threads", "thread_steps", "wall_seconds", "compile_seconds", "particle_steps_per_second", "platform",
           "versions", "version", "checkpoint"}
 STATE = ("x", "v", "rho", "p", "h")
 # option variants beyond the built-in cases' own settings, so that every registry entry and
@@ -81,7 +82,7 @@ def short_run(name: str):
     return resolve_case(name, [*options, f"time.end={end!r}", f"output.probe_interval={end / SAMPLES!r}",
                                "output.snapshots=false", "output.plots=false", "output.vtk=false",
                                "output.report=false", "output.checkpoint_wall_interval=0",
-                               "output.progress=false"])
+                               "output.progress=false", "output.loads_from=0.0"])
 
 
 def final_state(result) -> dict[str, np.ndarray]:
