@@ -143,12 +143,17 @@ class FillBlock(_Section):
 class ArtificialViscosity(_Section):
     alpha: float = Field(0.02, ge=0, description="linear coefficient α [-] (Monaghan 1992)")
     beta: float = Field(0.0, ge=0, description="quadratic coefficient β [-] (Monaghan 1992)")
+    walls: bool = Field(
+        True, description="apply it to fluid–wall pairs too; false: between fluid particles only (along "
+        "the pair's line, oblique to a wall, fluid sliding past wall particles reads as compression and is "
+        "braked: Lobovsky's surge reaches the far wall ~0.025 s late with it, validation/RESULTS.md)")
 
 
 class DensityDiffusion(_Section):
-    type: Literal["none", "molteni", "fourtakas"] = Field(
-        "fourtakas", description='δ-SPH term: "none", "molteni" (Molteni & Colagrossi 2009) or '
-        '"fourtakas" (Fourtakas et al. 2019, hydrostatic part removed)')
+    type: Literal["none", "molteni", "fourtakas", "antuono"] = Field(
+        "fourtakas", description='δ-SPH term: "none", "molteni" (Molteni & Colagrossi 2009), '
+        '"fourtakas" (Fourtakas et al. 2019, hydrostatic part removed) or "antuono" (Antuono et al. 2010, '
+        'with the renormalised density gradient: the linear part removed)')
     delta: float = Field(0.1, ge=0, le=1, description="δ coefficient [-]")
 
 
@@ -159,6 +164,18 @@ class Shifting(_Section):
         'et al. 2010 λ < 0.55) are not shifted, near-surface ones (λ < 0.9) only along the surface')
     coefficient: Union[Auto, Annotated[float, Field(gt=0)]] = Field(
         "auto", description='"lind": A [-], "auto" 2; "delta_plus": the factor on δu = −4·h·U_max·∇C, "auto" 1')
+
+
+class Riemann(_Section):
+    type: Literal["none", "low_dissipation", "full"] = Field(
+        "none", description='Riemann-solver SPH (Zhang, Hu & Adams 2017) in place of the artificial viscosity '
+        '(ignored when on) and the plain continuity term: "none", "low_dissipation" (their limiter, '
+        'β = min(η·max(U_L − U_R, 0), c0)) or "full" (β = c0, the linearised solver\'s full dissipation)')
+    eta: float = Field(3.0, gt=0, description="the low-dissipation limiter's η [-] (Zhang et al. 2017: 3)")
+    hydrostatic: bool = Field(
+        True, description="leave the hydrostatic pressure difference ρ0·g·x_ij out of the solver's density "
+        "flux (as Fourtakas et al. 2019 do for δ-SPH): without it the flux drains a still tank's bottom "
+        "pressure by a third in 1.5 s (validation/RESULTS.md); false: Zhang et al.'s form")
 
 
 class _SphOptions(_Section):
@@ -190,6 +207,7 @@ class _SphOptions(_Section):
     artificial_viscosity: ArtificialViscosity = Field(default_factory=ArtificialViscosity)
     density_diffusion: DensityDiffusion = Field(default_factory=DensityDiffusion)
     shifting: Shifting = Field(default_factory=Shifting)
+    riemann: Riemann = Field(default_factory=Riemann)
 
     @field_validator("kernel")
     @classmethod

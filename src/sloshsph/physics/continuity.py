@@ -29,3 +29,13 @@ def hydrostatic_differences(arg, rho0, inv_gamma, series_1, series_2):
     odd = series_1 * arg
     even = 1.0 + series_2 * arg * arg
     return u * (even + odd), -u * (even - odd)
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
+def riemann_continuity(rho_i, V_j, vdw, dp, dwdr, inv_rho_c):
+    """One pair's share of dρ_i/dt in the Riemann-solver SPH of Zhang, Hu & Adams (2017, eq. 8):
+    2ρ_i·V_j·(v_i − v*)·∇_i W_ij, v* = v̄ + (p_i − p_j)/(2ρ̄c0)·e_ij the Riemann velocity
+    (e_ij = −x_ij/r), which is ``ρ_i·V_j·[v_ij·∇_i W + (p_i − p_j)·(dW/dr)/(ρ̄·c0)]`` with
+    ``vdw`` = v_ij·∇_i W, ``dp`` = p_i − p_j, ``dwdr`` = dW/dr (< 0) and ``inv_rho_c`` = 1/(ρ̄·c0).
+    The second part is the solver's own density diffusion (a flux: j's share has −dp)."""
+    return rho_i * V_j * (vdw + dp * dwdr * inv_rho_c)

@@ -40,6 +40,27 @@ def pressure_factor(P_i, P_j, visc):
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
+def riemann_pressure_factor(p_i, p_j, rho_i, rho_j, du, c0, eta, limited):
+    """``2·P*/(ρ_i·ρ_j)``: the pressure term of the Riemann-solver SPH of Zhang, Hu & Adams
+    (2017), which replaces ``p_i/ρ_i² + p_j/ρ_j² + Π_ij`` (particle i receives
+    −m_j·factor·∇_i W_ij, as :func:`pressure_factor`).  P* is the interface pressure of the
+    linearised one-dimensional Riemann problem along the pair's line, left state i, right
+    state j (their eqs. 7 and 10):
+
+        P* = (p_i + p_j)/2 + ρ̄·β·(U_L − U_R)/2,  ρ̄ = (ρ_i + ρ_j)/2,
+
+    with ``du`` = U_L − U_R = −v_ij·x_ij/r (positive when the pair approaches).  ``limited``:
+    their low-dissipation limiter (eq. 11) β = min(η·max(U_L − U_R, 0), c0) — no dissipation
+    in expansion, less than the full β = c0 (``limited`` false) in weak compression."""
+    if limited:
+        beta = min(eta * max(du, 0.0), c0)
+    else:
+        beta = c0
+    p_star = 0.5 * (p_i + p_j) + 0.25 * (rho_i + rho_j) * beta * du
+    return 2.0 * p_star / (rho_i * rho_j)
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def laminar_factor(nu, F, r2, inv_r2eta, rho_sum):
     """λ_ij of the laminar viscosity of Morris et al. (1997) in the form of Lo & Shao (2002):
     ``4ν·(x_ij·∇_i W_ij)/((ρ_i + ρ_j)(r² + η²))``, x_ij·∇_i W_ij = F·r²; particle i receives

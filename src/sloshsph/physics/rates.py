@@ -10,6 +10,11 @@ treatment's law (:mod:`sloshsph.physics.repulsion`) give
               [+ s(r)·x_ij from wall particles]
     δx_i    = −ε Σ_j (m_j/ρ̄_ij) v_ij W_ij                     (XSPH velocity correction)
 
+With ``riemann`` (Zhang, Hu & Adams 2017) the pressure term and Π become −Σ_j m_j·2P*/(ρ_iρ_j)·∇_i W_ij
+and the continuity term 2ρ_i Σ_j V_j (v_i − v*)·∇_i W_ij, with P* and v* of the linearised
+Riemann problem along each pair's line (:func:`~sloshsph.physics.momentum.riemann_pressure_factor`,
+:func:`~sloshsph.physics.continuity.riemann_continuity`).
+
 Wall particles are ordinary neighbours (with the wall velocity, their own pressure, and in
 the laminar term their no-slip image velocity ``v_visc``).  Walls whose density follows the
 continuity equation (dynamic walls) also get dρ/dt from their fluid neighbours.  The pair
@@ -35,13 +40,17 @@ from ..kernels import kernel_w_dw, kernel_w_f_inv, pair_smoothing_length
 from ..neighbors import row_slice
 from ..state import FLUID
 from ..vectors import add_row, row, set_row, sub_row, vadd, vdot, vscale, vsub, vzero
-from .continuity import continuity_rate, diffusion_factor, hydrostatic_differences
+from .continuity import continuity_rate, diffusion_factor, hydrostatic_differences, riemann_continuity
 from .momentum import (artificial_viscosity, laminar_factor, pressure_factor, pressure_over_rho2,
-                       viscosity_mu, xsph_weight)
+                       riemann_pressure_factor, viscosity_mu, xsph_weight)
+from .renormalisation import density_gradient
 from .repulsion import repulsion
 
-DIFFUSION_NONE, DIFFUSION_MOLTENI, DIFFUSION_FOURTAKAS = 0, 1, 2
-DIFFUSION = {"none": DIFFUSION_NONE, "molteni": DIFFUSION_MOLTENI, "fourtakas": DIFFUSION_FOURTAKAS}
+DIFFUSION_NONE, DIFFUSION_MOLTENI, DIFFUSION_FOURTAKAS, DIFFUSION_ANTUONO = 0, 1, 2, 3
+DIFFUSION = {"none": DIFFUSION_NONE, "molteni": DIFFUSION_MOLTENI, "fourtakas": DIFFUSION_FOURTAKAS,
+             "antuono": DIFFUSION_ANTUONO}
+RIEMANN_NONE, RIEMANN_LOW_DISSIPATION, RIEMANN_FULL = 0, 1, 2
+RIEMANN = {"none": RIEMANN_NONE, "low_dissipation": RIEMANN_LOW_DISSIPATION, "full": RIEMANN_FULL}
 
 
 class PairConstants(NamedTuple):
@@ -56,6 +65,12 @@ class PairConstants(NamedTuple):
     diffusion, delta_c0 : δ-SPH variant (DIFFUSION_*) and δ·c0 [m/s]
     rho0_over_b, rho0, inv_gamma : ρ0/B [s²/m²], ρ0 [kg/m³], 1/γ (Fourtakas' hydrostatic part)
     wall_continuity : wall particles integrate their density (dynamic walls)
+    riemann, riemann_eta, c0 : Riemann-solver SPH (RIEMANN_*; Zhang, Hu & Adams 2017) in place
+        of the artificial viscosity and the plain continuity term, its limiter's η [-] and the
+        reference sound speed c0 [m/s] of its dissipation
+    riemann_hydrostatic : the solver's density flux leaves out the hydrostatic pressure
+        difference ρ0·g·x_ij (as Fourtakas et al. 2019 do for δ-SPH)
+    wall_viscosity : factor on Π for fluid–wall pairs: 1 (Π as between fluid particles) or 0
 
     The gravity vector travels beside it, as a tuple of its own: Numba's parallel loops cannot
     take a tuple that sits inside a named tuple.
@@ -75,6 +90,11 @@ class PairConstants(NamedTuple):
     rho0: float
     inv_gamma: float
     wall_continuity: bool
+    riemann: int = RIEMANN_NONE
+    riemann_eta: float = 3.0
+    c0: float = 0.0
+    riemann_hydrostatic: bool = True
+    wall_viscosity: float = 1.0
 
 
 # --------------------------------------------------------------------------------------------
@@ -82,14 +102,32 @@ class PairConstants(NamedTuple):
 # --------------------------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def fluid_pair(m_i, m_j, V_i, V_j, rho_i, rho_j, P_i, P_j, xij, vij, F, w, r2, inv_r2eta, h_ij, visc,
-               k, gravity, series_1, series_2):
-    """Both shares of a fluid–fluid pair: ``(a_i, a_j, dρ_i, dρ_j, δx_i, δx_j)`` (vectors and
-    scalars), with P = p/ρ², V = m/ρ, Π = ``visc``, ``k`` the :class:`PairConstants` and the
-    ``gravity`` vector."""
+               k, gravity, series_1, series_2, grad_rho, i, j):
+    """Both shares of a fluid–fluid pair ``i``, ``j``: ``(a_i, a_j, dρ_i, dρ_j, δx_i, δx_j)``
+    (vectors and scalars), with P = p/ρ², V = m/ρ, Π = ``visc``, ``k`` the
+    :class:`PairConstants`, the ``gravity`` vector and, for Antuono et al.'s (2010) diffusion,
+    the renormalised density gradients ``grad_rho`` (N, dim;
+    :mod:`sloshsph.physics.renormalisation`)."""
     grad = vscale(F, xij)
     vdw = vdot(vij, grad)  # v_ij·∇_i W = v_ji·∇_j W
-    d_i = continuity_rate(m_j, vdw)
-    d_j = continuity_rate(m_i, vdw)
+    if k.riemann != RIEMANN_NONE:
+        # Zhang, Hu & Adams (2017): the Riemann problem along the pair's line
+        p_i = P_i * rho_i * rho_i
+        p_j = P_j * rho_j * rho_j
+        r = math.sqrt(r2)
+        dwdr = F * r
+        inv_rho_c = 2.0 / ((rho_i + rho_j) * k.c0)
+        dp = p_i - p_j
+        if k.riemann_hydrostatic:
+            dp -= k.rho0 * vdot(gravity, xij)  # the hydrostatic p_i − p_j = ρ0·g·x_ij does not diffuse
+        d_i = riemann_continuity(rho_i, V_j, vdw, dp, dwdr, inv_rho_c)
+        d_j = riemann_continuity(rho_j, V_i, vdw, -dp, dwdr, inv_rho_c)
+        scale = riemann_pressure_factor(p_i, p_j, rho_i, rho_j, -vdot(vij, xij) / r, k.c0, k.riemann_eta,
+                                        k.riemann == RIEMANN_LOW_DISSIPATION)
+    else:
+        d_i = continuity_rate(m_j, vdw)
+        d_j = continuity_rate(m_i, vdw)
+        scale = pressure_factor(P_i, P_j, visc)
     if k.diffusion != DIFFUSION_NONE:
         hydro = 0.0
         hydro_j = 0.0
@@ -97,11 +135,14 @@ def fluid_pair(m_i, m_j, V_i, V_j, rho_i, rho_j, P_i, P_j, xij, vij, F, w, r2, i
             # ρ^H_ji for i and ρ^H_ij for j; g·x_ji = −g·x_ij
             hydro, hydro_j = hydrostatic_differences(-k.rho0_over_b * vdot(gravity, xij), k.rho0,
                                                      k.inv_gamma, series_1, series_2)
+        elif k.diffusion == DIFFUSION_ANTUONO:
+            # ψ_ij/2 = (ρ_j − ρ_i) − ½(⟨∇ρ⟩_i + ⟨∇ρ⟩_j)·x_ji for i, the opposite for j
+            hydro_j = 0.5 * vdot(vadd(row(grad_rho, i, xij), row(grad_rho, j, xij)), xij)
+            hydro = -hydro_j
         dd = diffusion_factor(k.delta_c0, h_ij, F, r2, inv_r2eta)
         drh = rho_j - rho_i
         d_i += dd * V_j * (drh - hydro)
         d_j += dd * V_i * (-drh - hydro_j)
-    scale = pressure_factor(P_i, P_j, visc)
     a_i = vscale(-m_j * scale, grad)
     a_j = vscale(m_i * scale, grad)
     rho_sum = rho_i + rho_j
@@ -126,10 +167,25 @@ def fluid_from_wall(m_w, rho_f, rho_w, P_f, P_w, x_fw, v_fw, v_visc_fw, F, w, r,
     ``x_fw`` = x_f − x_w, ``v_fw`` = v_f − v_w, ``v_visc_fw`` = v_f − (the wall's velocity in the
     laminar term: its no-slip image where it has one).  The same terms as a fluid neighbour
     (with the wall's pressure), no δ-SPH diffusion, plus the treatment's repulsion
-    ``s(r)·x_fw``.  The force on the wall particle is −m_f·a_f (Newton's third law)."""
+    ``s(r)·x_fw``.  The force on the wall particle is −m_f·a_f (Newton's third law).
+
+    With Riemann-solver SPH the pressure term is 2P*/(ρ_f ρ_w) with the wall particle's
+    pressure and no dissipation, P* = (p_f + p_w)/2 (the wall treatment keeps the fluid out;
+    measured: with the dissipation along the pair line the surge along the floor of
+    Lobovsky's dam break arrived 0.03 s later), and the density rate keeps the plain
+    continuity term — the solver's pressure-difference flux would carry mass through an
+    impermeable wall."""
     grad = vscale(F, x_fw)
-    d = continuity_rate(m_w, vdot(v_fw, grad))
-    a = vscale(-m_w * pressure_factor(P_f, P_w, visc), grad)
+    vdw = vdot(v_fw, grad)
+    d = continuity_rate(m_w, vdw)
+    if k.riemann == RIEMANN_NONE:
+        factor = pressure_factor(P_f, P_w, k.wall_viscosity * visc)
+    else:
+        # 2P*/(ρ_f ρ_w) with P* = (p_f + p_w)/2: the solver's dissipation would read along the pair's
+        # line, oblique to the wall, so fluid sliding past wall particles would count as compression
+        # and be braked (Zhang et al. project on the wall normal, which wall particles do not carry)
+        factor = (P_f * rho_f * rho_f + P_w * rho_w * rho_w) / (rho_f * rho_w)
+    a = vscale(-m_w * factor, grad)
     if k.nu > 0.0:
         a = vadd(a, vscale(m_w * laminar_factor(k.nu, F, r2, inv_r2eta, rho_f + rho_w), v_visc_fw))
     xs = vzero(x_fw)
@@ -199,7 +255,7 @@ def _wall_load(wall, x, v, v_visc, rho, c, m, h, kind, P, cell_start, order, lik
 
 @njit(cache=True, error_model="numpy", fastmath=True)
 def _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell, cell_start, order, like, reach, k, gravity,
-                     law, h0, inv_h0, series_1, series_2):
+                     law, h0, inv_h0, series_1, series_2, grad_rho):
     """What particle ``i`` gathers from all its neighbours: ``(a_i, dρ_i, δx_i, μ_max,i)``;
     zero acceleration for a wall particle, dρ/dt for one that integrates its density."""
     dim = len(like)
@@ -237,7 +293,7 @@ def _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell, cell_start, o
             if fluid_j:
                 a, _, d, _, xs, _ = fluid_pair(m[i], m[j], m[i] / rho[i], m[j] / rho[j], rho[i], rho[j], P[i], P[j],
                                                xij, vij, F, w, r2, inv_r2eta, h_ij, visc, k, gravity, series_1,
-                                               series_2)
+                                               series_2, grad_rho, i, j)
             else:
                 a, d, xs = fluid_from_wall(m[j], rho[i], rho[j], P[i], P[j], xij, vij,
                                            vsub(v_i, row(v_visc, j, like)), F, w, r, r2, inv_r2eta, visc, law, k)
@@ -251,7 +307,7 @@ def _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell, cell_start, o
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def _gather(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, like, reach, k, gravity, law,
-            acc, drho, dx_xsph, mu_max, load):
+            acc, drho, dx_xsph, mu_max, load, grad_rho):
     n = x.shape[0]
     has_xsph = dx_xsph.shape[0] > 0  # empty: no XSPH
     keep_mu = mu_max.shape[0] > 0
@@ -266,7 +322,7 @@ def _gather(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, lik
     for i in prange(n):
         a_i, d_i, xs_i, mu_i = _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell_of[i], cell_start,
                                                 order, like, reach, k, gravity, law, h0, inv_h0, series_1,
-                                                series_2)
+                                                series_2, grad_rho)
         set_row(acc, i, a_i)
         drho[i] = d_i
         if has_xsph:
@@ -282,7 +338,7 @@ def _gather(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, lik
 
 
 def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstants, gravity, law,
-                         acc, drho, dx_xsph, mu_max, load=None):
+                         acc, drho, dx_xsph, mu_max, load=None, grad_rho=None):
     """The reference form of :func:`compute_rates`: every particle gathers from all its
     neighbours (each pair evaluated twice).  The tests check the pair loop against it.
 
@@ -292,8 +348,9 @@ def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: P
     fluid on each wall particle (zero for fluid) [N/m in 2D]."""
     if load is None:
         load = np.zeros((0, x.shape[1]))
+    grad_rho = _density_gradients(x, rho, m, h, kind, grid, constants, grad_rho)
     _gather(x, v, v_visc, rho, p, c, m, h, kind, *grid.arrays(), constants, tuple(gravity), law, acc, drho, dx_xsph,
-            mu_max, load)
+            mu_max, load, grad_rho)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
@@ -324,7 +381,7 @@ def wall_loads(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstan
 # --------------------------------------------------------------------------------------------
 @njit(cache=True, fastmath=True, error_model="numpy")
 def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_start, order, like, reach, k,
-                 gravity, law, acc, drho, dx_xsph, mu_max, load):
+                 gravity, law, acc, drho, dx_xsph, mu_max, load, grad_rho):
     """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1`` (one
     contiguous block of particles: cells are numbered column by column), each pair once; both
     particles receive their share.  Returns max over the fluid particles of the strip's pairs
@@ -391,7 +448,7 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
                             # the common fluid–fluid pair, both shares at once
                             a, a_j, d, d_j, xs, xs_j = fluid_pair(m[i], m[j], V[i], V[j], rho[i], rho[j], P[i],
                                                                   P[j], xij, vij, F, w, r2, inv_r2eta, h_ij, visc,
-                                                                  k, gravity, series_1, series_2)
+                                                                  k, gravity, series_1, series_2, grad_rho, i, j)
                             a_i = vadd(a_i, a)
                             d_i += d
                             if has_xsph:
@@ -479,7 +536,7 @@ def _balance(cell_start, ncy, width, ncx, nstrips, colour, nthreads, bounds):
 
 @njit(cache=True, fastmath=True, parallel=True, error_model="numpy")
 def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, reach, k, gravity, law,
-                acc, drho, dx_xsph, mu_max, load, work, nthreads):
+                acc, drho, dx_xsph, mu_max, load, work, nthreads, grad_rho):
     """:func:`compute_rates` on ``nthreads`` threads (the Numba thread count)."""
     n = x.shape[0]
     ncx = like[0]
@@ -511,7 +568,7 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, re
                 s = colour + 2 * s_k
                 c_mu[t] = max(c_mu[t], _strip_pairs(s * width, min((s + 1) * width, ncx), x, v, v_visc, rho, c, m,
                                                     h, kind, P, V, cell_start, order, like, reach, k, gravity,
-                                                    law, acc, drho, dx_xsph, mu_max, load))
+                                                    law, acc, drho, dx_xsph, mu_max, load, grad_rho))
     a_max = 0.0
     c_max = 0.0  # a fluid particle without neighbours: c + 0
     for i in prange(n):
@@ -529,8 +586,19 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, re
     return a_max, max(c_max, c_mu.max())
 
 
+def _density_gradients(x, rho, m, h, kind, grid, constants, grad_rho):
+    """The renormalised density gradients the pair terms read (Antuono et al.'s diffusion),
+    into ``grad_rho`` (allocated when None); an empty array when the diffusion needs none."""
+    if constants.diffusion != DIFFUSION_ANTUONO:
+        return np.zeros((0, x.shape[1]))
+    if grad_rho is None or grad_rho.shape != x.shape:
+        grad_rho = np.empty_like(x)
+    density_gradient(x, rho, m, h, kind, grid, constants.kid, math.sqrt(constants.support2), grad_rho)
+    return grad_rho
+
+
 def compute_rates(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstants, gravity, law,
-                  acc, drho, dx_xsph, mu_max, load=None, work=None):
+                  acc, drho, dx_xsph, mu_max, load=None, work=None, grad_rho=None):
     """Fill ``acc`` (N, dim) [m/s²], ``drho`` [kg/m³/s], ``dx_xsph`` (N, dim) [m/s] and ``mu_max``
     (max_j |h·v_ij·x_ij/(r² + η²)|, for the CFL limit of Monaghan 1992), and, when ``load`` is
     an (N, dim) array, the force of the fluid on each wall particle [N/m in 2D] (the wall
@@ -559,9 +627,10 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairCons
         work = np.empty((x.shape[0], 2))
     if load is None:
         load = np.zeros((0, x.shape[1]))
+    grad_rho = _density_gradients(x, rho, m, h, kind, grid, constants, grad_rho)
     cell_of, cell_start, order, like, reach = grid.arrays()
     return _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, reach, constants,
-                       tuple(gravity), law, acc, drho, dx_xsph, mu_max, load, work, get_num_threads())
+                       tuple(gravity), law, acc, drho, dx_xsph, mu_max, load, work, get_num_threads(), grad_rho)
 
 
 # --------------------------------------------------------------------------------------------

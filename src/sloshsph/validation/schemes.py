@@ -2,7 +2,10 @@
 
 Schemes (options of ``[sph]``, everything else the defaults): today's default; particle
 shifting, δ+-SPH (Sun et al. 2017) and Lind et al. (2012) with Skillen et al.'s (2013)
-coefficient (:mod:`sloshsph.physics.shifting`); a lower artificial viscosity.  Cases, each with its own error measure against its reference:
+coefficient (:mod:`sloshsph.physics.shifting`); a lower artificial viscosity; Riemann-solver
+SPH with the low-dissipation limiter (Zhang, Hu & Adams 2017), alone (its own density flux, no
+δ-SPH term, as in the paper) and with δ+ shifting; the renormalised δ-SPH diffusion of Antuono
+et al. (2010) in place of Fourtakas et al.'s (:mod:`sloshsph.physics.renormalisation`).  Cases, each with its own error measure against its reference:
 
 * still tank (``hydrostatic``): pressure noise, the standard deviation of the bottom
   transducer over 0.5–1.5 s over ρgH [%];
@@ -37,8 +40,12 @@ SCHEMES = {
     "+ δ+ shifting (Sun 2017)": ["sph.shifting.type='delta_plus'"],
     "+ Lind shifting (Lind 2012)": ["sph.shifting.type='lind'"],
     "α = 0.01": ["sph.artificial_viscosity.alpha=0.01"],
+    "Antuono δ-SPH (2010)": ["sph.density_diffusion.type='antuono'"],
+    "Riemann (Zhang 2017)": ["sph.riemann.type='low_dissipation'", "sph.density_diffusion.type='none'"],
+    "Riemann + δ+ shifting": ["sph.riemann.type='low_dissipation'", "sph.density_diffusion.type='none'",
+                              "sph.shifting.type='delta_plus'"],
 }
-QUICK_SCHEMES = ["default (α = 0.02, Fourtakas δ-SPH)", "+ δ+ shifting (Sun 2017)"]
+QUICK_SCHEMES = ["default (α = 0.02, Fourtakas δ-SPH)", "+ δ+ shifting (Sun 2017)", "Riemann (Zhang 2017)"]
 
 
 def _still(ctx, overrides, dx):
