@@ -27,7 +27,8 @@ ratio — and the derived figures:
   through ``sloshsph run``'s time loop for 0.05 s (probes sampled, forces, checks);
 * a coupled structure against the same motion prescribed (tld-sway);
 * the WCSPH corrections' cost per particle-step on ``benchmark-dam-break`` (particle
-  shifting, δ+ and Lind), against today's default.
+  shifting, δ+ and Lind; Riemann-solver SPH; Antuono's diffusion; the kernel-gradient
+  correction; Π between fluid particles only), against today's default.
 
 particle-steps/s = (fluid + wall particles) × steps / wall seconds, compile/load excluded
 (reported separately).
@@ -287,7 +288,12 @@ def schemes_part(t: int, show, passes: int = 3) -> None:
     # time loop of `sloshsph run`: the cost per particle-step against today's default
     specs = {"benchmark-dam-break, default scheme": [],
              "benchmark-dam-break, δ+ shifting": ["sph.shifting.type='delta_plus'"],
-             "benchmark-dam-break, Lind shifting": ["sph.shifting.type='lind'"]}
+             "benchmark-dam-break, Lind shifting": ["sph.shifting.type='lind'"],
+             "benchmark-dam-break, Riemann (Zhang 2017)": ["sph.riemann.type='low_dissipation'",
+                                                           "sph.density_diffusion.type='none'"],
+             "benchmark-dam-break, Antuono δ-SPH": ["sph.density_diffusion.type='antuono'"],
+             "benchmark-dam-break, KGC (conservative)": ["sph.kernel_gradient_correction='conservative'"],
+             "benchmark-dam-break, α between fluid only": ["sph.artificial_viscosity.walls=false"]}
     runs = {label: [] for label in specs}
     for k in range(passes):
         for label in _pass_order(list(specs), k):

@@ -200,6 +200,11 @@ class _SphOptions(_Section):
     xsph: float = Field(0.0, ge=0, le=1.5, description="XSPH coefficient ε [-] (Monaghan 1989)")
     variable_h: bool = Field(False, description="evolve h by dh/dt = −h/(2ρ)·dρ/dt (Liu & Liu 2003)")
     laminar_viscosity: bool = Field(True, description="include the physical viscous term (Morris 1997)")
+    kernel_gradient_correction: Literal["none", "conservative", "consistent"] = Field(
+        "none", description='correct the kernel gradient of the pressure term by L_i = [Σ V_j ∇W_ij ⊗ x_ji]⁻¹ '
+        '(Bonet & Lok 1999): "conservative": (p_i/ρ_i² L_i + p_j/ρ_j² L_j)·∇W_ij (momentum conserved, exact '
+        'where L is uniform); "consistent": (p_i/ρ_i² + p_j/ρ_j²)·L_i∇W_ij (the pressure gradient exact for a '
+        'linear field where p_i = 0, momentum not conserved exactly); "none"')
     neighbors: Literal["cell_list", "all_pairs"] = Field(
         "cell_list", description="neighbour search: cell-linked list, or the all-pair reference")
     sort_interval: int = Field(100, ge=0, description="re-sort particles by cell every N steps (0: never); "

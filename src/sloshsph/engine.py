@@ -29,8 +29,9 @@ from .geometry import (baffle_polygon, fill_surfaces, fill_velocities, fluid_par
 from .motion import build_motion
 from .neighbors import CellGrid
 from .physics.eos import hydrostatic_density, update_pressure
-from .physics.rates import (DIFFUSION_ANTUONO, RIEMANN, PairConstants, compute_rates, summation_density,
+from .physics.rates import (DIFFUSION_ANTUONO, KGC, RIEMANN, PairConstants, compute_rates, summation_density,
                             wall_loads)
+from .physics.renormalisation import WIDTH as CORRECTIONS_WIDTH
 from .physics.shifting import SHIFT_LIND, SHIFTING, add_shifting
 from .setup import Case, check_grid, grid_margin, sweep_box
 from .state import FLUID, WALL, Particles, permute_in_place, space
@@ -167,8 +168,10 @@ class Engine:
             load=np.zeros((n, dim) if loads else (0, dim)))
         self._rho_work = np.zeros(n) if self.summation else np.zeros(0)
         self._pair_work = np.zeros((n, 2))  # the pair loop's per-particle p/ρ² and m/ρ
-        # Antuono et al.'s (2010) diffusion: the renormalised density gradients (else none)
-        self._grad_rho = np.zeros((n, dim)) if d.diffusion == DIFFUSION_ANTUONO else None
+        # Antuono et al.'s (2010) diffusion, Bonet & Lok's (1999) correction: the renormalisation
+        # the pair terms read (physics.renormalisation), else none
+        self._corr = np.zeros((n, CORRECTIONS_WIDTH)) \
+            if d.diffusion == DIFFUSION_ANTUONO or sph.kernel_gradient_correction != "none" else None
         self.constants = PairConstants(
             kid=d.kernel.kid, support2=d.kernel.support ** 2, symmetrize_max=sph.symmetrization == "max",
             uniform_h=False if sph.variable_h else self._uniform_h,
@@ -177,7 +180,7 @@ class Engine:
             rho0_over_b=d.rho0 / d.tait_b, rho0=d.rho0, inv_gamma=1.0 / d.gamma,
             wall_continuity=d.treatment.evolves_density, riemann=RIEMANN[sph.riemann.type],
             riemann_eta=sph.riemann.eta, c0=d.sound_speed, riemann_hydrostatic=sph.riemann.hydrostatic,
-            wall_viscosity=1.0 if sph.artificial_viscosity.walls else 0.0)
+            wall_viscosity=1.0 if sph.artificial_viscosity.walls else 0.0, kgc=KGC[sph.kernel_gradient_correction])
         self.gravity = tuple(float(g) for g in d.gravity)
         self._grid_check = None  # (pose, room, arm) of the last full check of a grid that follows the tank
         self.grid = self._make_grid()
@@ -234,11 +237,11 @@ class Engine:
         update_pressure(s.rho, s.p, r.c, d.rho0, d.tait_b, d.gamma, d.sound_speed)
         self.treatment.prepare(s, r.wall_acc, r.v_visc, self.grid, k.kid, self.kernel.support, k.symmetrize_max,
                                self.gravity, (d.rho0, d.tait_b, d.gamma), self.case.sph.no_slip, self.case.sph)
-        if self._grad_rho is not None and self._grad_rho.shape != s.x.shape:
-            self._grad_rho = np.empty_like(s.x)
+        if self._corr is not None and self._corr.shape[0] != s.n:
+            self._corr = np.empty((s.n, CORRECTIONS_WIDTH))
         r.a_max, r.cmu_max = compute_rates(s.x, s.v, self.viscous_velocity(), s.rho, s.p, r.c, s.m, s.h, s.kind,
                                            self.grid, k, self.gravity, d.law, r.acc, r.drho, r.dx_xsph, r.mu_max,
-                                           r.load, self._pair_work, self._grad_rho)
+                                           r.load, self._pair_work, self._corr)
         if self._shifting:
             if self.case.sph.xsph == 0.0:
                 r.dx_xsph[:] = 0.0

@@ -41,3 +41,21 @@ def test_repulsive_wall_alone_holds_the_column():
     assert s.x[fluid, 1].min() > 0.0  # nothing below the wall line
     top = np.percentile(s.x[fluid, 1], 99)
     assert abs(top - case.fill[0].depth) < 1.5 * case.particles.dx
+
+
+@pytest.mark.parametrize("scheme", [
+    ["sph.riemann.type='low_dissipation'", "sph.density_diffusion.type='none'"],
+    ["sph.density_diffusion.type='antuono'"],
+    ["sph.kernel_gradient_correction='conservative'"],
+], ids=["riemann", "antuono", "kgc"])
+def test_the_corrections_keep_the_hydrostatic_pressure(scheme):
+    """The same 3 % bar for Riemann-solver SPH (with its hydrostatic flux removed: without it the
+    bottom pressure drains by a third in 1.5 s), Antuono et al.'s diffusion and the kernel-gradient
+    correction, at the default resolution, with no leaks."""
+    case = resolve_case("hydrostatic", scheme)
+    result = run(case, None, progress=False)
+    t, p = result.series["time"], result.series["p_bottom"]
+    settled = p[t >= case.time.end - 0.5].mean()
+    expected = case.fluid.density * 9.81 * (case.fill[0].depth - case.derived.h)
+    assert abs(settled / expected - 1.0) < 0.03, (settled, expected)
+    assert result.summary["leaked_particles"] == 0

@@ -15,7 +15,8 @@ COULOMB, LJ, DYNAMIC = "coulomb", "lennard_jones", "dynamic"
 
 
 def rates(x, v, rho, p, kind, h=0.013, m=0.1, alpha=0.0, nu=0.0, eps=0.0, diffusion=DIFFUSION_NONE,
-          delta=0.0, wall_mode=COULOMB, strength=0.0, r0=0.005, p1=12, p2=4, c0=20.0, with_load=False):
+          delta=0.0, wall_mode=COULOMB, strength=0.0, r0=0.005, p1=12, p2=4, c0=20.0, with_load=False,
+          wall_viscosity=1.0):
     """acc, drho, δx_XSPH, μ_max (and the wall loads with ``with_load``) of a few particles,
     without gravity."""
     x = np.asarray(x, float)
@@ -29,7 +30,7 @@ def rates(x, v, rho, p, kind, h=0.013, m=0.1, alpha=0.0, nu=0.0, eps=0.0, diffus
     constants = PairConstants(kid=KID, support2=4.0, symmetrize_max=False, uniform_h=True, alpha=alpha, beta=0.0,
                               nu=nu, eps_xsph=eps, diffusion=diffusion, delta_c0=delta * c0,
                               rho0_over_b=1000.0 / (1000.0 * c0 ** 2 / 7), rho0=1000.0, inv_gamma=1.0 / 7.0,
-                              wall_continuity=wall_mode == DYNAMIC)
+                              wall_continuity=wall_mode == DYNAMIC, wall_viscosity=wall_viscosity)
     compute_rates(x, vv, vv, np.asarray(rho, float), np.asarray(p, float), np.full(n, c0), np.full(n, m),
                   np.full(n, h), np.asarray(kind, np.int8), grid, constants, (0.0, 0.0), law, *out, load=load)
     return (*out, load) if with_load else out
@@ -117,3 +118,16 @@ def test_wall_load_is_the_reaction_of_the_fluid_acceleration(wall_mode):
                                with_load=True)
     assert np.allclose(load[1], -0.1 * acc[0], rtol=1e-14, atol=0) and np.any(load[1] != 0)
     assert np.all(load[0] == 0)  # fluid particles carry no load
+
+
+def test_artificial_viscosity_can_be_kept_off_the_walls():
+    """``artificial_viscosity.walls = false``: a fluid particle sliding past a wall particle along
+    an oblique pair line (which reads as approach: v_fw·x_fw < 0) feels Π with the default and
+    nothing of it without; a fluid–fluid pair keeps Π either way."""
+    x, v = [[0.0, 0.006], [0.008, 0.0]], [[1.0, 0.0], [0.0, 0.0]]
+    with_walls, _, _, _ = rates(x, v, [1000, 1000], [0, 0], [0, 1], alpha=0.1)
+    without, _, _, _ = rates(x, v, [1000, 1000], [0, 0], [0, 1], alpha=0.1, wall_viscosity=0.0)
+    assert with_walls[0, 0] < 0  # the slide is braked
+    assert np.all(without[0] == 0)
+    fluid, _, _, _ = rates(x, v, [1000, 1000], [0, 0], [0, 0], alpha=0.1, wall_viscosity=0.0)
+    assert fluid[0, 0] < 0 < fluid[1, 0]

@@ -1,7 +1,9 @@
-"""The δ-SPH diffusion of Antuono et al. (2010) with the renormalised density gradient
-(physics.renormalisation): the gradient is exact for a linear field, also where the free
-surface cuts the kernel, so the diffusion of a linearly stratified (hydrostatic) density is
-zero; it is a flux between particles (conserves Σ V_i ρ_i); and it still damps noise."""
+"""Renormalisation (physics.renormalisation).  The δ-SPH diffusion of Antuono et al. (2010)
+with the renormalised density gradient: the gradient is exact for a linear field, also where
+the free surface cuts the kernel, so the diffusion of a linearly stratified (hydrostatic)
+density is zero; it is a flux between particles (conserves Σ V_i ρ_i); and it still damps
+noise.  The kernel-gradient correction of Bonet & Lok (1999) in its two forms: consistency
+at a cut kernel, conservation of momentum, no change inside a uniform lattice."""
 
 import numpy as np
 import pytest
@@ -9,9 +11,9 @@ import pytest
 from sloshsph.boundaries import NoRepulsion
 from sloshsph.kernels import KERNELS
 from sloshsph.neighbors import CellGrid
-from sloshsph.physics.rates import (DIFFUSION_ANTUONO, DIFFUSION_MOLTENI, PairConstants, compute_rates,
-                                    compute_rates_gather)
-from sloshsph.physics.renormalisation import density_gradient
+from sloshsph.physics.rates import (DIFFUSION_ANTUONO, DIFFUSION_MOLTENI, KGC_CONSERVATIVE, KGC_CONSISTENT,
+                                    KGC_NONE, PairConstants, compute_rates, compute_rates_gather)
+from sloshsph.physics.renormalisation import corrections, density_gradient
 
 KID = KERNELS["wendland_c2"].kid
 DX, C0, RHO0 = 0.01, 20.0, 1000.0
@@ -91,3 +93,65 @@ def test_isolated_particles_fall_back_to_molteni(spacing):
     antuono, _ = drho_of(x, rho, DIFFUSION_ANTUONO)
     molteni, _ = drho_of(x, rho, DIFFUSION_MOLTENI)
     assert np.array_equal(antuono, molteni)
+
+
+def _rates_kgc(x, p, kgc, kind=None, v=None):
+    n = len(x)
+    m = np.full(n, RHO0 * DX * DX)
+    kind = np.zeros(n, np.int8) if kind is None else kind
+    v = np.zeros((n, 2)) if v is None else v
+    constants = PairConstants(kid=KID, support2=4.0, symmetrize_max=False, uniform_h=True, alpha=0.0, beta=0.0,
+                              nu=0.0, eps_xsph=0.0, diffusion=0, delta_c0=0.0, rho0_over_b=7.0 / C0 ** 2, rho0=RHO0,
+                              inv_gamma=1.0 / 7.0, wall_continuity=False, kgc=kgc)
+    out = []
+    for fn in (compute_rates, compute_rates_gather):
+        acc, drho = np.zeros((n, 2)), np.zeros(n)
+        fn(x, v, v, np.full(n, RHO0), p, np.full(n, C0), m, np.full(n, H), kind, _grid(x), constants, (0.0, 0.0),
+           NoRepulsion(), acc, drho, np.zeros((0, 2)), np.zeros(n))
+        out.append(acc)
+    return out, m
+
+
+def test_the_consistent_correction_makes_a_linear_pressure_gradient_exact_at_a_cut_kernel():
+    """A block of liquid under p = b·y: on its bottom row (p_i = 0, the kernel cut in half, and
+    its corners) the consistent form −Σ m_j (p_i/ρ² + p_j/ρ²) L_i∇W = −L_i·A_i·∇p/ρ is −(0, b)/ρ
+    to 1e-9; uncorrected it is off by more than 20 %, and the conservative form lies between."""
+    x = lattice()
+    b = 9810.0
+    p = b * x[:, 1]
+    bottom = x[:, 1] == 0.0
+    expected = np.array([0.0, -b / RHO0])
+    (pair, gather), _ = _rates_kgc(x, p, KGC_CONSISTENT)
+    (plain, _), _ = _rates_kgc(x, p, KGC_NONE)
+    (conservative, _), _ = _rates_kgc(x, p, KGC_CONSERVATIVE)
+    assert np.allclose(pair[bottom], expected, rtol=0, atol=1e-9 * b / RHO0)
+    assert np.allclose(pair, gather, rtol=0, atol=1e-9 * np.abs(pair).max())
+    error_plain = np.max(np.abs(plain[bottom] - expected))
+    error_conservative = np.max(np.abs(conservative[bottom] - expected))
+    assert error_plain > 0.2 * b / RHO0
+    assert error_conservative < error_plain
+
+
+def test_the_conservative_correction_conserves_momentum_and_leaves_a_lattice_alone():
+    """Σ m·a = 0 to round-off in a disordered cloud (the pair term is antisymmetric), and in the
+    interior of a uniform lattice every particle has the same L (its discrete A is 0.3 % off I
+    for the Wendland kernel at h = 1.5 dx), so both corrected terms are L·(the classic one),
+    to 1e-9."""
+    rng = np.random.default_rng(11)
+    x = rng.uniform(0, 0.08, (120, 2))
+    (acc, gather), m = _rates_kgc(x, rng.uniform(0, 3000, 120), KGC_CONSERVATIVE)
+    assert np.linalg.norm((m[:, None] * acc).sum(0)) <= 1e-12 * (m[:, None] * np.abs(acc)).sum()
+    assert np.allclose(acc, gather, rtol=0, atol=1e-9 * np.abs(acc).max())
+    x = lattice(20, 20)
+    p = np.full(len(x), 2000.0) + 500 * np.sin(40 * x[:, 0])
+    (plain, _), _ = _rates_kgc(x, p, KGC_NONE)
+    inner = (x[:, 0] > 0.05) & (x[:, 0] < 0.14) & (x[:, 1] > 0.05) & (x[:, 1] < 0.14)
+    n = len(x)
+    corr = np.empty((n, 6))
+    corrections(x, np.full(n, RHO0), np.full(n, RHO0 * DX * DX), np.full(n, H), np.zeros(n, np.int8), _grid(x),
+                KID, 2.0, corr)
+    L = corr[inner, 2:].reshape(-1, 2, 2)
+    assert np.allclose(L, L[0], rtol=0, atol=1e-12) and 0.001 < np.abs(L[0] - np.eye(2)).max() < 0.01
+    for form in (KGC_CONSERVATIVE, KGC_CONSISTENT):
+        (kgc, _), _ = _rates_kgc(x, p, form)
+        assert np.allclose(kgc[inner], plain[inner] @ L[0].T, rtol=0, atol=1e-9 * np.abs(plain).max())

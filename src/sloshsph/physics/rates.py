@@ -43,7 +43,8 @@ from ..vectors import add_row, row, set_row, sub_row, vadd, vdot, vscale, vsub, 
 from .continuity import continuity_rate, diffusion_factor, hydrostatic_differences, riemann_continuity
 from .momentum import (artificial_viscosity, laminar_factor, pressure_factor, pressure_over_rho2,
                        riemann_pressure_factor, viscosity_mu, xsph_weight)
-from .renormalisation import density_gradient
+from .renormalisation import WIDTH as CORRECTIONS_WIDTH
+from .renormalisation import corrections
 from .repulsion import repulsion
 
 DIFFUSION_NONE, DIFFUSION_MOLTENI, DIFFUSION_FOURTAKAS, DIFFUSION_ANTUONO = 0, 1, 2, 3
@@ -51,6 +52,8 @@ DIFFUSION = {"none": DIFFUSION_NONE, "molteni": DIFFUSION_MOLTENI, "fourtakas": 
              "antuono": DIFFUSION_ANTUONO}
 RIEMANN_NONE, RIEMANN_LOW_DISSIPATION, RIEMANN_FULL = 0, 1, 2
 RIEMANN = {"none": RIEMANN_NONE, "low_dissipation": RIEMANN_LOW_DISSIPATION, "full": RIEMANN_FULL}
+KGC_NONE, KGC_CONSERVATIVE, KGC_CONSISTENT = 0, 1, 2
+KGC = {"none": KGC_NONE, "conservative": KGC_CONSERVATIVE, "consistent": KGC_CONSISTENT}
 
 
 class PairConstants(NamedTuple):
@@ -71,6 +74,7 @@ class PairConstants(NamedTuple):
     riemann_hydrostatic : the solver's density flux leaves out the hydrostatic pressure
         difference ρ0·g·x_ij (as Fourtakas et al. 2019 do for δ-SPH)
     wall_viscosity : factor on Π for fluid–wall pairs: 1 (Π as between fluid particles) or 0
+    kgc : kernel-gradient correction of the pressure term (KGC_*; Bonet & Lok 1999)
 
     The gravity vector travels beside it, as a tuple of its own: Numba's parallel loops cannot
     take a tuple that sits inside a named tuple.
@@ -95,6 +99,7 @@ class PairConstants(NamedTuple):
     c0: float = 0.0
     riemann_hydrostatic: bool = True
     wall_viscosity: float = 1.0
+    kgc: int = KGC_NONE
 
 
 # --------------------------------------------------------------------------------------------
@@ -102,12 +107,12 @@ class PairConstants(NamedTuple):
 # --------------------------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def fluid_pair(m_i, m_j, V_i, V_j, rho_i, rho_j, P_i, P_j, xij, vij, F, w, r2, inv_r2eta, h_ij, visc,
-               k, gravity, series_1, series_2, grad_rho, i, j):
+               k, gravity, series_1, series_2, corr, i, j):
     """Both shares of a fluid–fluid pair ``i``, ``j``: ``(a_i, a_j, dρ_i, dρ_j, δx_i, δx_j)``
     (vectors and scalars), with P = p/ρ², V = m/ρ, Π = ``visc``, ``k`` the
-    :class:`PairConstants`, the ``gravity`` vector and, for Antuono et al.'s (2010) diffusion,
-    the renormalised density gradients ``grad_rho`` (N, dim;
-    :mod:`sloshsph.physics.renormalisation`)."""
+    :class:`PairConstants`, the ``gravity`` vector and the renormalisation ``corr`` (N, 6; the
+    density gradients of Antuono et al.'s (2010) diffusion and the correction matrices of
+    Bonet & Lok (1999): :func:`sloshsph.physics.renormalisation.corrections`)."""
     grad = vscale(F, xij)
     vdw = vdot(vij, grad)  # v_ij·∇_i W = v_ji·∇_j W
     if k.riemann != RIEMANN_NONE:
@@ -137,14 +142,28 @@ def fluid_pair(m_i, m_j, V_i, V_j, rho_i, rho_j, P_i, P_j, xij, vij, F, w, r2, i
                                                      k.inv_gamma, series_1, series_2)
         elif k.diffusion == DIFFUSION_ANTUONO:
             # ψ_ij/2 = (ρ_j − ρ_i) − ½(⟨∇ρ⟩_i + ⟨∇ρ⟩_j)·x_ji for i, the opposite for j
-            hydro_j = 0.5 * vdot(vadd(row(grad_rho, i, xij), row(grad_rho, j, xij)), xij)
+            hydro_j = 0.5 * vdot(vadd(row(corr, i, xij), row(corr, j, xij)), xij)
             hydro = -hydro_j
         dd = diffusion_factor(k.delta_c0, h_ij, F, r2, inv_r2eta)
         drh = rho_j - rho_i
         d_i += dd * V_j * (drh - hydro)
         d_j += dd * V_i * (-drh - hydro_j)
-    a_i = vscale(-m_j * scale, grad)
-    a_j = vscale(m_i * scale, grad)
+    if k.kgc == KGC_CONSISTENT:
+        # each particle's share with its own corrected gradient: first-order consistent
+        a_i = vscale(-m_j * scale, _corrected(corr, i, grad))
+        a_j = vscale(m_i * scale, _corrected(corr, j, grad))
+    elif k.kgc == KGC_CONSERVATIVE:
+        g_i = _corrected(corr, i, grad)
+        g_j = _corrected(corr, j, grad)
+        if k.riemann != RIEMANN_NONE:
+            term = vscale(0.5 * scale, vadd(g_i, g_j))
+        else:  # (p_i/ρ_i² L_i + p_j/ρ_j² L_j)∇W + Π∇W: antisymmetric in the pair
+            term = vadd(vadd(vscale(P_i, g_i), vscale(P_j, g_j)), vscale(visc, grad))
+        a_i = vscale(-m_j, term)
+        a_j = vscale(m_i, term)
+    else:
+        a_i = vscale(-m_j * scale, grad)
+        a_j = vscale(m_i * scale, grad)
     rho_sum = rho_i + rho_j
     if k.nu > 0.0:
         lam = laminar_factor(k.nu, F, r2, inv_r2eta, rho_sum)
@@ -160,8 +179,14 @@ def fluid_pair(m_i, m_j, V_i, V_j, rho_i, rho_j, P_i, P_j, xij, vij, F, w, r2, i
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
+def _corrected(corr, i, g):
+    """L_i·g, L_i the kernel-gradient correction of particle ``i`` (columns 2–5 of ``corr``)."""
+    return (corr[i, 2] * g[0] + corr[i, 3] * g[1], corr[i, 4] * g[0] + corr[i, 5] * g[1])
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def fluid_from_wall(m_w, rho_f, rho_w, P_f, P_w, x_fw, v_fw, v_visc_fw, F, w, r, r2, inv_r2eta, visc,
-                    law, k):
+                    law, k, corr, f):
     """What fluid particle f receives from wall particle w: ``(a_f, dρ_f, δx_f)``.
 
     ``x_fw`` = x_f − x_w, ``v_fw`` = v_f − v_w, ``v_visc_fw`` = v_f − (the wall's velocity in the
@@ -174,7 +199,8 @@ def fluid_from_wall(m_w, rho_f, rho_w, P_f, P_w, x_fw, v_fw, v_visc_fw, F, w, r,
     measured: with the dissipation along the pair line the surge along the floor of
     Lobovsky's dam break arrived 0.03 s later), and the density rate keeps the plain
     continuity term — the solver's pressure-difference flux would carry mass through an
-    impermeable wall."""
+    impermeable wall.  With the kernel-gradient correction the pair's pressure term uses the
+    fluid particle's L_f (``corr``, ``f`` its index)."""
     grad = vscale(F, x_fw)
     vdw = vdot(v_fw, grad)
     d = continuity_rate(m_w, vdw)
@@ -185,7 +211,10 @@ def fluid_from_wall(m_w, rho_f, rho_w, P_f, P_w, x_fw, v_fw, v_visc_fw, F, w, r,
         # line, oblique to the wall, so fluid sliding past wall particles would count as compression
         # and be braked (Zhang et al. project on the wall normal, which wall particles do not carry)
         factor = (P_f * rho_f * rho_f + P_w * rho_w * rho_w) / (rho_f * rho_w)
-    a = vscale(-m_w * factor, grad)
+    if k.kgc != KGC_NONE:
+        a = vscale(-m_w * factor, _corrected(corr, f, grad))
+    else:
+        a = vscale(-m_w * factor, grad)
     if k.nu > 0.0:
         a = vadd(a, vscale(m_w * laminar_factor(k.nu, F, r2, inv_r2eta, rho_f + rho_w), v_visc_fw))
     xs = vzero(x_fw)
@@ -223,7 +252,7 @@ def _pair_kernel(x_i, x_j, h_i, h_j, inv_h0, h0, k, dim):
 # --------------------------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy", fastmath=True)
 def _wall_load(wall, x, v, v_visc, rho, c, m, h, kind, P, cell_start, order, like, reach, k, law, h0, inv_h0,
-               cell):
+               cell, corr):
     """The force of the fluid on wall particle ``wall`` [N per metre of depth in 2D], gathered
     over its fluid neighbours: Σ_f −m_f·a_f(from the wall), with the pair seen from the fluid."""
     dim = len(like)
@@ -248,14 +277,14 @@ def _wall_load(wall, x, v, v_visc, rho, c, m, h, kind, P, cell_start, order, lik
             visc = artificial_viscosity(viscosity_mu(h_ij, vdot(v_fw, x_fw), inv_r2eta), c[j] + c[wall],
                                         rho[j] + rho[wall], k.alpha, k.beta)
             a, _, _ = fluid_from_wall(m[wall], rho[j], rho[wall], P[j], P[wall], x_fw, v_fw, vsub(v_f, vv_w), F, w,
-                                      r, r2, inv_r2eta, visc, law, k)
+                                      r, r2, inv_r2eta, visc, law, k, corr, j)
             load = vsub(load, vscale(m[j], a))
     return load
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
 def _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell, cell_start, order, like, reach, k, gravity,
-                     law, h0, inv_h0, series_1, series_2, grad_rho):
+                     law, h0, inv_h0, series_1, series_2, corr):
     """What particle ``i`` gathers from all its neighbours: ``(a_i, dρ_i, δx_i, μ_max,i)``;
     zero acceleration for a wall particle, dρ/dt for one that integrates its density."""
     dim = len(like)
@@ -293,10 +322,11 @@ def _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell, cell_start, o
             if fluid_j:
                 a, _, d, _, xs, _ = fluid_pair(m[i], m[j], m[i] / rho[i], m[j] / rho[j], rho[i], rho[j], P[i], P[j],
                                                xij, vij, F, w, r2, inv_r2eta, h_ij, visc, k, gravity, series_1,
-                                               series_2, grad_rho, i, j)
+                                               series_2, corr, i, j)
             else:
                 a, d, xs = fluid_from_wall(m[j], rho[i], rho[j], P[i], P[j], xij, vij,
-                                           vsub(v_i, row(v_visc, j, like)), F, w, r, r2, inv_r2eta, visc, law, k)
+                                           vsub(v_i, row(v_visc, j, like)), F, w, r, r2, inv_r2eta, visc, law, k,
+                                           corr, i)
             a_i = vadd(a_i, a)
             d_i += d
             xs_i = vadd(xs_i, xs)
@@ -307,7 +337,7 @@ def _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell, cell_start, o
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
 def _gather(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, like, reach, k, gravity, law,
-            acc, drho, dx_xsph, mu_max, load, grad_rho):
+            acc, drho, dx_xsph, mu_max, load, corr):
     n = x.shape[0]
     has_xsph = dx_xsph.shape[0] > 0  # empty: no XSPH
     keep_mu = mu_max.shape[0] > 0
@@ -322,7 +352,7 @@ def _gather(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, lik
     for i in prange(n):
         a_i, d_i, xs_i, mu_i = _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell_of[i], cell_start,
                                                 order, like, reach, k, gravity, law, h0, inv_h0, series_1,
-                                                series_2, grad_rho)
+                                                series_2, corr)
         set_row(acc, i, a_i)
         drho[i] = d_i
         if has_xsph:
@@ -334,11 +364,11 @@ def _gather(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, lik
                 set_row(load, i, vzero(like))
             else:
                 set_row(load, i, _wall_load(i, x, v, v_visc, rho, c, m, h, kind, P, cell_start, order, like, reach,
-                                            k, law, h0, inv_h0, cell_of[i]))
+                                            k, law, h0, inv_h0, cell_of[i], corr))
 
 
 def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstants, gravity, law,
-                         acc, drho, dx_xsph, mu_max, load=None, grad_rho=None):
+                         acc, drho, dx_xsph, mu_max, load=None, corr=None):
     """The reference form of :func:`compute_rates`: every particle gathers from all its
     neighbours (each pair evaluated twice).  The tests check the pair loop against it.
 
@@ -348,13 +378,13 @@ def compute_rates_gather(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: P
     fluid on each wall particle (zero for fluid) [N/m in 2D]."""
     if load is None:
         load = np.zeros((0, x.shape[1]))
-    grad_rho = _density_gradients(x, rho, m, h, kind, grid, constants, grad_rho)
+    corr = _corrections(x, rho, m, h, kind, grid, constants, corr)
     _gather(x, v, v_visc, rho, p, c, m, h, kind, *grid.arrays(), constants, tuple(gravity), law, acc, drho, dx_xsph,
-            mu_max, load, grad_rho)
+            mu_max, load, corr)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def _wall_loads(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, like, reach, k, law, out):
+def _wall_loads(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order, like, reach, k, law, out, corr):
     n = x.shape[0]
     P = np.empty(n)
     for i in prange(n):
@@ -366,14 +396,15 @@ def _wall_loads(x, v, v_visc, rho, p, c, m, h, kind, cell_of, cell_start, order,
             set_row(out, i, vzero(like))
         else:
             set_row(out, i, _wall_load(i, x, v, v_visc, rho, c, m, h, kind, P, cell_start, order, like, reach, k, law,
-                                       h0, inv_h0, cell_of[i]))
+                                       h0, inv_h0, cell_of[i], corr))
 
 
 def wall_loads(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstants, law, out) -> None:
     """Force [N per metre of depth in 2D] the fluid exerts on each wall particle (zero for
     fluid), into ``out`` (N, dim): Newton's third law on the pair terms of
     :func:`fluid_from_wall`, −Σ_f m_f·a_f(from w), gathered per wall particle (race free)."""
-    _wall_loads(x, v, v_visc, rho, p, c, m, h, kind, *grid.arrays(), constants, law, out)
+    corr = _corrections(x, rho, m, h, kind, grid, constants, None)
+    _wall_loads(x, v, v_visc, rho, p, c, m, h, kind, *grid.arrays(), constants, law, out, corr)
 
 
 # --------------------------------------------------------------------------------------------
@@ -381,7 +412,7 @@ def wall_loads(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstan
 # --------------------------------------------------------------------------------------------
 @njit(cache=True, fastmath=True, error_model="numpy")
 def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_start, order, like, reach, k,
-                 gravity, law, acc, drho, dx_xsph, mu_max, load, grad_rho):
+                 gravity, law, acc, drho, dx_xsph, mu_max, load, corr):
     """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1`` (one
     contiguous block of particles: cells are numbered column by column), each pair once; both
     particles receive their share.  Returns max over the fluid particles of the strip's pairs
@@ -448,7 +479,7 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
                             # the common fluid–fluid pair, both shares at once
                             a, a_j, d, d_j, xs, xs_j = fluid_pair(m[i], m[j], V[i], V[j], rho[i], rho[j], P[i],
                                                                   P[j], xij, vij, F, w, r2, inv_r2eta, h_ij, visc,
-                                                                  k, gravity, series_1, series_2, grad_rho, i, j)
+                                                                  k, gravity, series_1, series_2, corr, i, j)
                             a_i = vadd(a_i, a)
                             d_i += d
                             if has_xsph:
@@ -465,7 +496,7 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
                             # i fluid, j a wall particle
                             a, d, xs = fluid_from_wall(m[j], rho[i], rho[j], P[i], P[j], xij, vij,
                                                        vsub(row(v, i, like), row(v_visc, j, like)), F, w, r, r2,
-                                                       inv_r2eta, visc, law, k)
+                                                       inv_r2eta, visc, law, k, corr, i)
                             a_i = vadd(a_i, a)
                             d_i += d
                             if has_xsph:
@@ -483,7 +514,7 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
                             v_ji = vscale(-1.0, vij)
                             a, d, xs = fluid_from_wall(m[i], rho[j], rho[i], P[j], P[i], x_ji, v_ji,
                                                        vsub(row(v, j, like), row(v_visc, i, like)), F, w, r, r2,
-                                                       inv_r2eta, visc, law, k)
+                                                       inv_r2eta, visc, law, k, corr, j)
                             add_row(acc, j, a)
                             drho[j] += d
                             if has_xsph:
@@ -536,7 +567,7 @@ def _balance(cell_start, ncy, width, ncx, nstrips, colour, nthreads, bounds):
 
 @njit(cache=True, fastmath=True, parallel=True, error_model="numpy")
 def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, reach, k, gravity, law,
-                acc, drho, dx_xsph, mu_max, load, work, nthreads, grad_rho):
+                acc, drho, dx_xsph, mu_max, load, work, nthreads, corr):
     """:func:`compute_rates` on ``nthreads`` threads (the Numba thread count)."""
     n = x.shape[0]
     ncx = like[0]
@@ -568,7 +599,7 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, re
                 s = colour + 2 * s_k
                 c_mu[t] = max(c_mu[t], _strip_pairs(s * width, min((s + 1) * width, ncx), x, v, v_visc, rho, c, m,
                                                     h, kind, P, V, cell_start, order, like, reach, k, gravity,
-                                                    law, acc, drho, dx_xsph, mu_max, load, grad_rho))
+                                                    law, acc, drho, dx_xsph, mu_max, load, corr))
     a_max = 0.0
     c_max = 0.0  # a fluid particle without neighbours: c + 0
     for i in prange(n):
@@ -586,19 +617,20 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, re
     return a_max, max(c_max, c_mu.max())
 
 
-def _density_gradients(x, rho, m, h, kind, grid, constants, grad_rho):
-    """The renormalised density gradients the pair terms read (Antuono et al.'s diffusion),
-    into ``grad_rho`` (allocated when None); an empty array when the diffusion needs none."""
-    if constants.diffusion != DIFFUSION_ANTUONO:
-        return np.zeros((0, x.shape[1]))
-    if grad_rho is None or grad_rho.shape != x.shape:
-        grad_rho = np.empty_like(x)
-    density_gradient(x, rho, m, h, kind, grid, constants.kid, math.sqrt(constants.support2), grad_rho)
-    return grad_rho
+def _corrections(x, rho, m, h, kind, grid, constants, corr):
+    """The renormalisation the pair terms read (Antuono et al.'s diffusion, Bonet & Lok's
+    correction), into ``corr`` (allocated when None or of another length); an empty array when
+    neither is on."""
+    if constants.diffusion != DIFFUSION_ANTUONO and constants.kgc == KGC_NONE:
+        return np.zeros((0, CORRECTIONS_WIDTH))
+    if corr is None or corr.shape != (x.shape[0], CORRECTIONS_WIDTH):
+        corr = np.empty((x.shape[0], CORRECTIONS_WIDTH))
+    corrections(x, rho, m, h, kind, grid, constants.kid, math.sqrt(constants.support2), corr)
+    return corr
 
 
 def compute_rates(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstants, gravity, law,
-                  acc, drho, dx_xsph, mu_max, load=None, work=None, grad_rho=None):
+                  acc, drho, dx_xsph, mu_max, load=None, work=None, corr=None):
     """Fill ``acc`` (N, dim) [m/s²], ``drho`` [kg/m³/s], ``dx_xsph`` (N, dim) [m/s] and ``mu_max``
     (max_j |h·v_ij·x_ij/(r² + η²)|, for the CFL limit of Monaghan 1992), and, when ``load`` is
     an (N, dim) array, the force of the fluid on each wall particle [N/m in 2D] (the wall
@@ -627,10 +659,10 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairCons
         work = np.empty((x.shape[0], 2))
     if load is None:
         load = np.zeros((0, x.shape[1]))
-    grad_rho = _density_gradients(x, rho, m, h, kind, grid, constants, grad_rho)
+    corr = _corrections(x, rho, m, h, kind, grid, constants, corr)
     cell_of, cell_start, order, like, reach = grid.arrays()
     return _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, reach, constants,
-                       tuple(gravity), law, acc, drho, dx_xsph, mu_max, load, work, get_num_threads(), grad_rho)
+                       tuple(gravity), law, acc, drho, dx_xsph, mu_max, load, work, get_num_threads(), corr)
 
 
 # --------------------------------------------------------------------------------------------

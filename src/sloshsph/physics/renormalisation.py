@@ -1,4 +1,5 @@
-"""The renormalised density gradient of the δ-SPH diffusion of Antuono et al. (2010).
+"""Renormalisation: the density gradient of Antuono et al.'s (2010) δ-SPH diffusion and the
+kernel-gradient correction of Bonet & Lok (1999).
 
 Antuono, Colagrossi, Marrone & Molteni (2010, Comput. Phys. Commun. 181:532-549) write the
 diffusive term of δ-SPH as
@@ -18,6 +19,14 @@ diffusion acts between fluid particles only).  Where the matrix is nearly singul
 particle with few, aligned neighbours: thin jets, droplets) the gradient is set to zero, and
 the pair falls back to Molteni & Colagrossi's (2009) 2(ρ_j − ρ_i) for that particle's half.
 
+Kernel-gradient correction (Bonet & Lok 1999, Comput. Methods Appl. Mech. Engrg. 180:97-115):
+the same matrix over all neighbours, walls included (they are in the momentum sums),
+A_i = Σ_j V_j ∇_i W_ij ⊗ x_ji, and L_i = A_i⁻¹ corrects the kernel gradient, ∇̃_i W_ij =
+L_i ∇_i W_ij, so that Σ_j V_j (f_j − f_i) ∇̃_i W_ij is exact for a linear f.  The pressure
+term uses it in the form −Σ_j m_j (p_i/ρ_i² L_i + p_j/ρ_j² L_j) ∇_i W_ij, which is
+antisymmetric in the pair (linear momentum is conserved) and reduces to the classic term
+where L = I (:func:`sloshsph.physics.rates.fluid_pair`).
+
 The neighbour traversal is the 2D grid's (:func:`sloshsph.neighbors.row_slice`).
 """
 
@@ -25,6 +34,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from ..kernels import kernel_w_f_inv
@@ -32,25 +42,33 @@ from ..neighbors import row_slice
 from ..state import FLUID
 from ..vectors import row, set_row, vadd, vdot, vscale, vsub, vzero
 
-MIN_DETERMINANT = 0.05  # |det A| below this (≈ 1 in a full support): the gradient is set to 0
+MIN_DETERMINANT = 0.05  # |det A| below this (≈ 1 in a full support): no correction there
+GRADIENT, MATRIX = 0, 2  # columns of the corrections array: ⟨∇ρ⟩^L (2), then L_i row by row (4)
+WIDTH = 6
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def _gradient(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, kid, support):
-    """⟨∇ρ⟩^L_i of fluid particle ``i`` (2D), or zero where the matrix is nearly singular."""
+def _particle(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, kid, support):
+    """(⟨∇ρ⟩^L_i over the fluid neighbours, the inverse of A_i over all neighbours as its four
+    entries) of fluid particle ``i`` (2D); zero gradient and the identity where the matrix
+    concerned is nearly singular."""
     dim = len(like)
     x_i = row(x, i, like)
     rho_i = rho[i]
-    a00 = 0.0
-    a01 = 0.0
-    a10 = 0.0
-    a11 = 0.0
+    f00 = 0.0  # A over the fluid neighbours (the density gradient's)
+    f01 = 0.0
+    f10 = 0.0
+    f11 = 0.0
+    w00 = 0.0  # the walls' part of A (the kernel-gradient correction's A is fluid + walls)
+    w01 = 0.0
+    w10 = 0.0
+    w11 = 0.0
     s = vzero(like)
     for part in range(2 * reach + 1):
         start, stop = row_slice(cell_of[i], part, like[0], like[1], cell_start, reach)
         for kk in range(start, stop):
             j = order[kk]
-            if j == i or kind[j] != FLUID:
+            if j == i:
                 continue
             xij = vsub(x_i, row(x, j, like))
             r2 = vdot(xij, xij)
@@ -59,35 +77,70 @@ def _gradient(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, 
                 continue
             _, f = kernel_w_f_inv(kid, math.sqrt(r2), 1.0 / hij, dim)
             g = vscale(vol[j] * f, xij)  # V_j ∇_i W_ij
-            s = vadd(s, vscale(rho[j] - rho_i, g))
             # A = Σ V_j ∇_i W_ij ⊗ x_ji, x_ji = −x_ij
-            a00 -= g[0] * xij[0]
-            a01 -= g[0] * xij[1]
-            a10 -= g[1] * xij[0]
-            a11 -= g[1] * xij[1]
+            if kind[j] == FLUID:
+                s = vadd(s, vscale(rho[j] - rho_i, g))
+                f00 -= g[0] * xij[0]
+                f01 -= g[0] * xij[1]
+                f10 -= g[1] * xij[0]
+                f11 -= g[1] * xij[1]
+            else:
+                w00 -= g[0] * xij[0]
+                w01 -= g[0] * xij[1]
+                w10 -= g[1] * xij[0]
+                w11 -= g[1] * xij[1]
+    grad = vzero(like)
+    det = f00 * f11 - f01 * f10
+    if abs(det) >= MIN_DETERMINANT:
+        # Σ V_j (ρ_j − ρ_i) ∇_i W = A·∇ρ for a linear field, so ∇ρ = A⁻¹·s
+        inv = 1.0 / det
+        grad = (inv * (f11 * s[0] - f01 * s[1]), inv * (-f10 * s[0] + f00 * s[1]))
+    a00 = f00 + w00
+    a01 = f01 + w01
+    a10 = f10 + w10
+    a11 = f11 + w11
     det = a00 * a11 - a01 * a10
     if abs(det) < MIN_DETERMINANT:
-        return vzero(like)
-    # Σ V_j (ρ_j − ρ_i) ∇_i W = A·∇ρ for a linear field, so ∇ρ = A⁻¹·s
+        return grad, 1.0, 0.0, 0.0, 1.0
     inv = 1.0 / det
-    return (inv * (a11 * s[0] - a01 * s[1]), inv * (-a10 * s[0] + a00 * s[1]))
+    return grad, inv * a11, -inv * a01, -inv * a10, inv * a00
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def _gradients(x, rho, m, h, kind, cell_of, cell_start, order, like, reach, kid, support, out):
+def _corrections(x, rho, m, h, kind, cell_of, cell_start, order, like, reach, kid, support, out):
     n = x.shape[0]
     vol = m / rho
     for i in prange(n):
-        if kind[i] == FLUID:
-            set_row(out, i, _gradient(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, kid,
-                                      support))
-        else:
-            set_row(out, i, vzero(like))
+        if kind[i] != FLUID:
+            out[i, 0] = 0.0
+            out[i, 1] = 0.0
+            out[i, 2] = 1.0
+            out[i, 3] = 0.0
+            out[i, 4] = 0.0
+            out[i, 5] = 1.0
+            continue
+        result = _particle(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, kid, support)
+        out[i, 0] = result[0][0]
+        out[i, 1] = result[0][1]
+        out[i, 2] = result[1]
+        out[i, 3] = result[2]
+        out[i, 4] = result[3]
+        out[i, 5] = result[4]
+
+
+def corrections(x, rho, m, h, kind, grid, kid, support, out) -> None:
+    """Per particle, into ``out`` (N, 6): the renormalised density gradient ⟨∇ρ⟩^L [kg/m⁴]
+    (columns 0–1; zero for walls and where A is nearly singular) and the kernel-gradient
+    correction matrix L = A⁻¹ of Bonet & Lok (1999) row by row (columns 2–5; the identity for
+    walls and where A is nearly singular)."""
+    if x.shape[1] != 2:
+        raise NotImplementedError("the renormalisation corrections are two-dimensional for now")
+    _corrections(x, rho, m, h, kind, *grid.arrays(), kid, support, out)
 
 
 def density_gradient(x, rho, m, h, kind, grid, kid, support, out) -> None:
     """The renormalised density gradient ⟨∇ρ⟩^L of every fluid particle [kg/m⁴] into ``out``
-    (N, dim; zero for walls and where the renormalisation matrix is nearly singular)."""
-    if x.shape[1] != 2:
-        raise NotImplementedError("the renormalised density gradient is two-dimensional for now")
-    _gradients(x, rho, m, h, kind, *grid.arrays(), kid, support, out)
+    (N, dim): columns 0–1 of :func:`corrections`."""
+    full = np.empty((x.shape[0], WIDTH))
+    corrections(x, rho, m, h, kind, grid, kid, support, full)
+    out[:] = full[:, :2]

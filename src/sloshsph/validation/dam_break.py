@@ -133,7 +133,13 @@ BUCHNER_LATE_LOAD = (
     "0.2H builds as that tongue thickens and runs up, reaching the measured plateau (≈0.55ρgH) at "
     "≈3.1. The measured front is blunter than the ideal one — as the Koshizuka & Oka front, which the "
     "simulation leads by up to 14 %, also shows — and the cause lies in the flow arriving, not in the "
-    "transducer or the wall.")
+    "transducer or the wall's slip. One wall term does delay it: the artificial viscosity between fluid and wall "
+    "particles (issue 20's schemes table). Π acts along each pair's line, oblique to the wall, so fluid running along "
+    "the wall past the wall particles reads as an approach and is braked. Kept between fluid particles only "
+    "(sph.artificial_viscosity.walls = false), the arrival is 2.74 at H/60 (default 2.92) and 2.50 at H/30 "
+    "(default 2.73, the measured 2.51); the same change brings Lobovsky's sensor-2 impulse from 0.77 to 1.07 "
+    "of the median's. It also lets SPHERIC 10's first impact overshoot (z = +6.3 at 8 mm), so it is an "
+    "option, not the default.")
 
 
 def buchner_scaled(result, case, H: float = 0.3) -> tuple[np.ndarray, np.ndarray]:

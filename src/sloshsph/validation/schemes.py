@@ -2,10 +2,12 @@
 
 Schemes (options of ``[sph]``, everything else the defaults): today's default; particle
 shifting, δ+-SPH (Sun et al. 2017) and Lind et al. (2012) with Skillen et al.'s (2013)
-coefficient (:mod:`sloshsph.physics.shifting`); a lower artificial viscosity; Riemann-solver
+coefficient (:mod:`sloshsph.physics.shifting`); a lower artificial viscosity, and today's kept off
+the fluid–wall pairs; Riemann-solver
 SPH with the low-dissipation limiter (Zhang, Hu & Adams 2017), alone (its own density flux, no
 δ-SPH term, as in the paper) and with δ+ shifting; the renormalised δ-SPH diffusion of Antuono
-et al. (2010) in place of Fourtakas et al.'s (:mod:`sloshsph.physics.renormalisation`).  Cases, each with its own error measure against its reference:
+et al. (2010) in place of Fourtakas et al.'s, and the kernel-gradient correction of Bonet & Lok
+(1999) in its momentum-conserving form (:mod:`sloshsph.physics.renormalisation`).  Cases, each with its own error measure against its reference:
 
 * still tank (``hydrostatic``): pressure noise, the standard deviation of the bottom
   transducer over 0.5–1.5 s over ρgH [%];
@@ -40,12 +42,35 @@ SCHEMES = {
     "+ δ+ shifting (Sun 2017)": ["sph.shifting.type='delta_plus'"],
     "+ Lind shifting (Lind 2012)": ["sph.shifting.type='lind'"],
     "α = 0.01": ["sph.artificial_viscosity.alpha=0.01"],
+    "α = 0.02 between fluid only": ["sph.artificial_viscosity.walls=false"],
     "Antuono δ-SPH (2010)": ["sph.density_diffusion.type='antuono'"],
+    "KGC (Bonet & Lok 1999)": ["sph.kernel_gradient_correction='conservative'"],
     "Riemann (Zhang 2017)": ["sph.riemann.type='low_dissipation'", "sph.density_diffusion.type='none'"],
     "Riemann + δ+ shifting": ["sph.riemann.type='low_dissipation'", "sph.density_diffusion.type='none'",
                               "sph.shifting.type='delta_plus'"],
 }
-QUICK_SCHEMES = ["default (α = 0.02, Fourtakas δ-SPH)", "+ δ+ shifting (Sun 2017)", "Riemann (Zhang 2017)"]
+QUICK_SCHEMES = ["default (α = 0.02, Fourtakas δ-SPH)", "+ δ+ shifting (Sun 2017)", "α = 0.02 between fluid only",
+                 "Riemann (Zhang 2017)"]
+
+
+# what the full table of 2026-12-15 showed (`sloshsph validate schemes`, 2178 s on the project's 2-core
+# machine); the costs are `python -m benchmarks --only schemes` (benchmarks/RESULTS.md)
+SCHEMES_FINDINGS = (
+    "What the full table of 2026-12-15 showed. No scheme wins every row, so the default stays. Riemann-solver "
+    "SPH (low-dissipation limiter, no δ-SPH term) is the best overall at the finer resolution: better than the "
+    "default on the still tank's noise, Buchner's arrival, Lobovsky's impulse (0.99 of the median's), the first "
+    "mode (−0.7 % against −1.4 % at 10 mm) and SPHERIC 10's first impact, for +8.7 % per particle-step; it "
+    "loses on the Koshizuka & Oka front, which every scheme leads and which moves away from the experiment as "
+    "dx shrinks (the convergence section: the experiment's gate took time to open). With δ+ shifting on top it "
+    "is the only scheme within 0.5 % on the first mode at 10 mm (−0.45 %). Both shifting laws cost more than "
+    "twice the default per particle-step, Antuono's diffusion and the kernel-gradient correction (a second "
+    "neighbour pass each) about twice. Antuono's diffusion stays close to the default everywhere (3× the "
+    "still-tank noise at 20 mm, half Buchner's delay at 5 mm). The kernel-gradient correction is mixed: the "
+    "best Buchner arrival at 5 mm (0.13) and SPHERIC z (−0.33), the first mode's error turned positive "
+    "(+1 %), Lobovsky's impulse down to 0.58–0.63. "
+    "Keeping the artificial viscosity off the wall pairs puts Buchner's arrival on time at 10 mm and Lobovsky's "
+    "impulse at 0.98–1.07, but lets SPHERIC 10's first impact overshoot (z = +6.3). The same wall term is why "
+    "δ+ shifting halved Lobovsky's impulse: δ+ with Π between fluid particles only gives 0.87 at 10 mm.")
 
 
 def _still(ctx, overrides, dx):
@@ -120,6 +145,6 @@ def schemes(ctx) -> Outcome:
     return Outcome("schemes", "WCSPH corrections side by side: each scheme on each benchmark",
                    "each case's own reference (see its section)", "two resolutions per case (SPHERIC 10: one; "
                    "--quick: one, no SPHERIC 10)", checks, table="\n".join(lines),
-                   notes=["Cells: the case's measure (run wall time; leaked particles if any). Riemann-solver "
-                          "SPH and the consistency corrections of issue 20 are not in the table yet.",
-                          "The default is changed only to a scheme that wins on this table."])
+                   notes=["Cells: the case's measure (run wall time; leaked particles if any).",
+                          "The default is changed only to a scheme that wins on this table.",
+                          SCHEMES_FINDINGS])
