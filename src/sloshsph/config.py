@@ -174,8 +174,9 @@ class Riemann(_Section):
     eta: float = Field(3.0, gt=0, description="the low-dissipation limiter's η [-] (Zhang et al. 2017: 3)")
     hydrostatic: bool = Field(
         True, description="leave the hydrostatic pressure difference ρ0·g·x_ij out of the solver's density "
-        "flux (as Fourtakas et al. 2019 do for δ-SPH): without it the flux drains a still tank's bottom "
-        "pressure by a third in 1.5 s (validation/RESULTS.md); false: Zhang et al.'s form")
+        "flux (as Fourtakas et al. 2019 do for δ-SPH): without it the flux drains a still tank (measured on "
+        "the hydrostatic case at 20 mm: its bottom probe fell from 0.82 to 0.67 ρgH in 1.5 s); false: Zhang et "
+        "al.'s form")
 
 
 class _SphOptions(_Section):

@@ -70,7 +70,12 @@ SCHEMES_FINDINGS = (
     "(+1 %), Lobovsky's impulse down to 0.58–0.63. "
     "Keeping the artificial viscosity off the wall pairs puts Buchner's arrival on time at 10 mm and Lobovsky's "
     "impulse at 0.98–1.07, but lets SPHERIC 10's first impact overshoot (z = +6.3). The same wall term is why "
-    "δ+ shifting halved Lobovsky's impulse: δ+ with Π between fluid particles only gives 0.87 at 10 mm.")
+    "δ+ shifting halved Lobovsky's impulse: δ+ with Π between fluid particles only gives 0.87 at 10 mm. "
+    "SPHERIC 10 at 4 mm, outside the table (`sloshsph run spheric-10 --dx 0.004 --set "
+    "sph.riemann.type=low_dissipation --set sph.density_diffusion.type=none`, 180 s): Riemann's 5 ms peaks of "
+    "the first four impacts are at z = +3.54, +0.28, −0.07, −0.92, the default's at +2.01, −0.12, +3.22, "
+    "+0.10 — three within 1σ against two, the first impact outside 2σ with both; Riemann + δ+ shifting blew "
+    "up there at 4.12 s (a particle through the floor).")
 
 
 def _still(ctx, overrides, dx):
