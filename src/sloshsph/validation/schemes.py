@@ -75,7 +75,10 @@ SCHEMES_FINDINGS = (
     "sph.riemann.type=low_dissipation --set sph.density_diffusion.type=none`, 180 s): Riemann's 5 ms peaks of "
     "the first four impacts are at z = +3.54, +0.28, −0.07, −0.92, the default's at +2.01, −0.12, +3.22, "
     "+0.10 — three within 1σ against two, the first impact outside 2σ with both; Riemann + δ+ shifting blew "
-    "up there at 4.12 s (a particle through the floor).")
+    "up there at 4.12 s (a particle through the floor). Lobovsky's sensors 3 (30 mm) and 4 (80 mm) at 5 mm, "
+    "10 ms peaks over the single digitised curve's: default 0.66 and 0.55, Riemann 0.76 and 0.44, Π between "
+    "fluid only 0.91 and 0.42, the kernel-gradient correction 0.66 and 0.62 — sensor 4 reads low with every "
+    "scheme.")
 
 
 def _still(ctx, overrides, dx):
