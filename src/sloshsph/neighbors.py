@@ -19,7 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.extending import overload
 
 from .vectors import row, vdot, vsub
 
@@ -209,6 +210,63 @@ def row_slice(cell, slot, ncx, ncy, cell_start, reach):
     return cell_start[col * ncy + lo_y], cell_start[col * ncy + hi_y + 1]
 
 
+def block_slices(like, reach):
+    """Number of slices of the block of (2·reach + 1)^dim cells around a cell: (2·reach + 1)
+    in 2D (block columns), (2·reach + 1)² in 3D (block rows along the last axis)."""
+    side = 2 * reach + 1
+    return side * side if len(like) == 3 else side
+
+
+def block_slice(cell, slot, like, cell_start, reach):
+    """``(start, stop)`` slice of ``order`` for slice ``slot`` (0 … :func:`block_slices` − 1) of
+    the block of cells around ``cell``, in the grid's dimension (``like``: its cell counts).
+    Cells are numbered with the last axis fastest, so the block's cells along the last axis
+    are consecutive and each is one slice: in 2D :func:`row_slice`; in 3D slot =
+    s0·(2·reach + 1) + s1 picks the offsets (s0 − reach, s1 − reach) on the first two axes.
+    Slices outside the grid are empty.  Returns scalars (no allocation in hot loops).  In
+    kernels the dimension selects the code at compile time (the overloads below)."""
+    if len(like) == 3:
+        return _block_slice_3d(cell, slot, like[0], like[1], like[2], cell_start, reach)
+    return row_slice(cell, slot, like[0], like[1], cell_start, reach)
+
+
+@njit(cache=True, inline="always")
+def _block_slice_3d(cell, slot, n0, n1, n2, cell_start, reach):
+    side = 2 * reach + 1
+    c2 = cell % n2
+    c01 = cell // n2
+    c0 = c01 // n1 - reach + slot // side
+    c1 = c01 % n1 - reach + slot % side
+    if c0 < 0 or c0 >= n0 or c1 < 0 or c1 >= n1:
+        return 0, 0
+    base = (c0 * n1 + c1) * n2
+    return cell_start[base + max(c2 - reach, 0)], cell_start[base + min(c2 + reach, n2 - 1) + 1]
+
+
+def _length(t):
+    return t.count if isinstance(t, types.UniTuple) else None
+
+
+@overload(block_slices, inline="always")
+def _block_slices(like, reach):
+    if _length(like) == 3:
+        return lambda like, reach: (2 * reach + 1) * (2 * reach + 1)
+    if _length(like) == 2:
+        return lambda like, reach: 2 * reach + 1
+    return None
+
+
+@overload(block_slice)
+def _block_slice(cell, slot, like, cell_start, reach):
+    if _length(like) == 3:
+        return lambda cell, slot, like, cell_start, reach: _block_slice_3d(cell, slot, like[0], like[1], like[2],
+                                                                          cell_start, reach)
+    if _length(like) == 2:
+        return lambda cell, slot, like, cell_start, reach: row_slice(cell, slot, like[0], like[1], cell_start,
+                                                                    reach)
+    return None
+
+
 @njit(cache=True)
 def count_neighbours(x, radius, cell_of, cell_start, order, counts, reach):
     """Number of particles within ``radius`` of each particle (itself excluded)."""
@@ -217,8 +275,8 @@ def count_neighbours(x, radius, cell_of, cell_start, order, counts, reach):
     r2max = radius * radius
     for i in range(n):
         x_i = row(x, i, counts)
-        for part in range(2 * reach + 1):
-            start, stop = row_slice(cell_of[i], part, counts[0], counts[1], cell_start, reach)
+        for part in range(block_slices(counts, reach)):
+            start, stop = block_slice(cell_of[i], part, counts, cell_start, reach)
             for k in range(start, stop):
                 j = order[k]
                 if j == i:
@@ -237,10 +295,9 @@ def cell_list_pairs(x: np.ndarray, radius: float) -> set[tuple[int, int]]:
     grid.build(x)
     pairs = set()
     r2max = radius * radius
-    ncx, ncy = grid.counts
     for i in range(x.shape[0]):
-        for part in range(2 * grid.reach + 1):
-            start, stop = row_slice(grid.cell_of[i], part, ncx, ncy, grid.cell_start, grid.reach)
+        for part in range(block_slices(grid.counts, grid.reach)):
+            start, stop = block_slice(grid.cell_of[i], part, grid.counts, grid.cell_start, grid.reach)
             for j in grid.order[start:stop]:
                 if j > i and np.sum((x[i] - x[j]) ** 2) < r2max:
                     pairs.add((i, int(j)))

@@ -23,7 +23,7 @@ from numba import njit
 
 from .frames import tank_frame_point
 from .kernels import kernel_w_dw
-from .neighbors import cell_index, row_slice
+from .neighbors import block_slice, block_slices, cell_index
 from .state import FLUID
 from .vectors import row, vadd, vdiv, vdot, vscale, vsub
 
@@ -37,8 +37,8 @@ def _shepard(point, x, p, m, rho, h, kind, cell_start, order, origin, inv_size, 
     cell = cell_index(point, origin, inv_size, counts)
     num = 0.0
     den = 0.0
-    for part in range(2 * reach + 1):
-        start, stop = row_slice(cell, part, counts[0], counts[1], cell_start, reach)
+    for part in range(block_slices(counts, reach)):
+        start, stop = block_slice(cell, part, counts, cell_start, reach)
         for k in range(start, stop):
             j = order[k]
             if kind[j] != FLUID:

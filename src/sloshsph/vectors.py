@@ -77,6 +77,13 @@ def set_row(array, index, vec):
         array[index, d] = value
 
 
+def matvec_row(array, index, offset, vec):
+    """M·vec, M the d×d matrix stored row by row in ``array[index, offset:offset + d²]``
+    (d = ``len(vec)``)."""
+    d = len(vec)
+    return tuple(sum(float(array[index, offset + a * d + b]) * vec[b] for b in range(d)) for a in range(d))
+
+
 def _count(t) -> int | None:
     return t.count if isinstance(t, types.UniTuple) else None
 
@@ -199,4 +206,23 @@ def _set_row(array, index, vec):
             array[index, 1] = vec[1]
             array[index, 2] = vec[2]
         return set3
+    return None
+
+
+
+@overload(matvec_row)
+def _matvec_row(array, index, offset, vec):
+    n = _count(vec)
+    if n == 2:
+        def mv2(array, index, offset, vec):
+            return (array[index, offset] * vec[0] + array[index, offset + 1] * vec[1],
+                    array[index, offset + 2] * vec[0] + array[index, offset + 3] * vec[1])
+        return mv2
+    if n == 3:
+        def mv3(array, index, offset, vec):
+            o = offset
+            return (array[index, o] * vec[0] + array[index, o + 1] * vec[1] + array[index, o + 2] * vec[2],
+                    array[index, o + 3] * vec[0] + array[index, o + 4] * vec[1] + array[index, o + 5] * vec[2],
+                    array[index, o + 6] * vec[0] + array[index, o + 7] * vec[1] + array[index, o + 8] * vec[2])
+        return mv3
     return None

@@ -60,3 +60,44 @@ def test_compact_support(name):
     h = 0.02
     w, dw = kernel_values(kernel.kid, np.array([kernel.support * h, kernel.support * h * 1.5]), h)
     assert np.all(w == 0.0) and np.all(dw == 0.0)
+
+
+def lattice_3d(dx, n=7):
+    g = (np.arange(-n, n + 1)) * dx
+    xx, yy, zz = np.meshgrid(g, g, g)
+    return np.column_stack([xx.ravel(), yy.ravel(), zz.ravel()])
+
+
+@pytest.mark.parametrize("name,h_factor", CASES)
+def test_partition_of_unity_and_first_moment_on_a_3d_lattice(name, h_factor):
+    """The 3D normalisations (issue 21): Σ V_j W_ij = 1 and Σ V_j x_ji ⊗ ∇W_ij = I on a cubic
+    lattice, to 1 % as in 2D — 2 % for the cubic spline's gradient moment, whose lattice
+    quadrature is coarser in 3D (measured 0.982 at h = 1.2Δx, 1.010 at 1.5Δx; its exact
+    normalisation is checked by quadrature below)."""
+    kernel = KERNELS[name]
+    dx = 0.01
+    h = h_factor * dx
+    pts = lattice_3d(dx)
+    r = np.linalg.norm(pts, axis=1)
+    w, dw = kernel_values(kernel.kid, r, h, dim=3)
+    vol = dx ** 3
+    assert abs(np.sum(vol * w) - 1.0) < 0.01
+    safe = np.where(r > 0, r, 1.0)
+    grad = (dw / safe)[:, None] * (-pts)
+    moment = np.einsum("k,ka,kb->ab", np.full(len(r), vol), pts, grad)
+    assert np.allclose(moment, np.eye(3), atol=0.02 if name == "cubic_spline" else 0.01)
+
+
+@pytest.mark.parametrize("name", list(KERNELS))
+def test_3d_normalisation_integrates_to_one(name):
+    """∫ W dV = 4π ∫ W(r) r² dr = 1 in 3D by quadrature (1e-6), independent of any lattice; the
+    Gaussian, cut at 3h, misses its tail beyond q = 3: erfc(3) + (6/√π)·e⁻⁹ = 4.4·10⁻⁴."""
+    from math import erfc, exp, pi, sqrt
+
+    from scipy.integrate import quad
+    kernel = KERNELS[name]
+    h = 0.02
+    value, _ = quad(lambda r: 4 * np.pi * r * r * kernel_values(kernel.kid, np.array([r]), h, dim=3)[0][0], 0,
+                    kernel.support * h, limit=200)
+    expected = 1.0 - (erfc(3.0) + 6.0 / sqrt(pi) * exp(-9.0)) if name == "gaussian" else 1.0
+    assert abs(value - expected) < 1e-6

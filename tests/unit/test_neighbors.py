@@ -89,3 +89,24 @@ def test_cell_numbering_in_three_dimensions():
     np.testing.assert_array_equal(grid.cell_of, cell)
     np.testing.assert_array_equal(grid.order, np.argsort(cell, kind="stable"))
     assert grid.dim == 3 and len(grid.cell_start) == n[0] * n[1] * n[2] + 1
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("radius", [0.06, 0.17])
+def test_cell_list_equals_all_pairs_in_three_dimensions(seed, radius):
+    """The block traversal in 3D ((2·reach + 1)² slices along the last axis,
+    ``neighbors.block_slice``) finds exactly the brute-force pairs, a dense clump included; and
+    every particle's neighbour count agrees."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(0, 1, size=(1500, 3)) * np.array([1.0, 0.6, 0.8])
+    x[:80] = rng.uniform(0.3, 0.36, size=(80, 3))
+    pairs = cell_list_pairs(x, radius)
+    assert pairs == brute_force_pairs(x, radius) and len(pairs) > 1000
+    grid = CellGrid.covering(x.min(0) - radius, x.max(0) + radius, radius, len(x))
+    grid.build(x)
+    counts = count_neighbours(x, radius, grid.cell_of, grid.cell_start, grid.order, grid.counts, grid.reach)
+    expected = np.zeros(len(x), int)
+    for i, j in pairs:
+        expected[i] += 1
+        expected[j] += 1
+    np.testing.assert_array_equal(counts, expected)

@@ -19,7 +19,7 @@ import math
 from numba import njit, prange
 
 from ..kernels import kernel_w_dw, pair_smoothing_length
-from ..neighbors import row_slice
+from ..neighbors import block_slice, block_slices
 from ..state import FLUID
 from ..vectors import row, set_row, vadd, vdiv, vdot, vscale, vsub, vzero
 
@@ -42,8 +42,8 @@ def extrapolate_wall_pressure(x, v, rho, p, h, kind, wall_acc, v_visc, no_slip, 
         sum_pw = 0.0
         sum_v = vzero(like)
         sum_r = vzero(like)
-        for part in range(2 * reach + 1):
-            start, stop = row_slice(cell_of[i], part, like[0], like[1], cell_start, reach)
+        for part in range(block_slices(like, reach)):
+            start, stop = block_slice(cell_of[i], part, like, cell_start, reach)
             for k in range(start, stop):
                 j = order[k]
                 if kind[j] != FLUID:

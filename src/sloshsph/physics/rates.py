@@ -37,9 +37,9 @@ import numpy as np
 from numba import get_num_threads, njit, prange
 
 from ..kernels import kernel_w_dw, kernel_w_f_inv, pair_smoothing_length
-from ..neighbors import row_slice
+from ..neighbors import block_slice, block_slices
 from ..state import FLUID
-from ..vectors import add_row, row, set_row, sub_row, vadd, vdot, vscale, vsub, vzero
+from ..vectors import add_row, matvec_row, row, set_row, sub_row, vadd, vdot, vscale, vsub, vzero
 from .continuity import continuity_rate, diffusion_factor, hydrostatic_differences, riemann_continuity
 from .momentum import (artificial_viscosity, laminar_factor, pressure_factor, pressure_over_rho2,
                        riemann_pressure_factor, viscosity_mu, xsph_weight)
@@ -180,8 +180,9 @@ def fluid_pair(m_i, m_j, V_i, V_j, rho_i, rho_j, P_i, P_j, xij, vij, F, w, r2, i
 
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
 def _corrected(corr, i, g):
-    """L_i·g, L_i the kernel-gradient correction of particle ``i`` (columns 2–5 of ``corr``)."""
-    return (corr[i, 2] * g[0] + corr[i, 3] * g[1], corr[i, 4] * g[0] + corr[i, 5] * g[1])
+    """L_i·g, L_i the kernel-gradient correction of particle ``i`` (row by row after the
+    density gradient in ``corr``: columns d … d + d² − 1)."""
+    return matvec_row(corr, i, len(g), g)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, inline="always")
@@ -260,8 +261,8 @@ def _wall_load(wall, x, v, v_visc, rho, c, m, h, kind, P, cell_start, order, lik
     x_w = row(x, wall, like)
     v_w = row(v, wall, like)
     vv_w = row(v_visc, wall, like)
-    for part in range(2 * reach + 1):
-        start, stop = row_slice(cell, part, like[0], like[1], cell_start, reach)
+    for part in range(block_slices(like, reach)):
+        start, stop = block_slice(cell, part, like, cell_start, reach)
         for kk in range(start, stop):
             j = order[kk]
             if kind[j] != FLUID:
@@ -297,8 +298,8 @@ def _gather_particle(i, x, v, v_visc, rho, c, m, h, kind, P, cell, cell_start, o
     fluid_i = kind[i] == FLUID
     if not fluid_i and not k.wall_continuity:
         return a_i, d_i, xs_i, mu_i
-    for part in range(2 * reach + 1):
-        start, stop = row_slice(cell, part, like[0], like[1], cell_start, reach)
+    for part in range(block_slices(like, reach)):
+        start, stop = block_slice(cell, part, like, cell_start, reach)
         for kk in range(start, stop):
             j = order[kk]
             if j == i:
@@ -679,8 +680,8 @@ def _summation(x, rho, m, h, kind, cell_of, cell_start, order, like, reach, kid,
         num = m[i] * w0
         den = m[i] / rho[i] * w0
         x_i = row(x, i, like)
-        for part in range(2 * reach + 1):
-            start, stop = row_slice(cell_of[i], part, like[0], like[1], cell_start, reach)
+        for part in range(block_slices(like, reach)):
+            start, stop = block_slice(cell_of[i], part, like, cell_start, reach)
             for kk in range(start, stop):
                 j = order[kk]
                 if j == i:

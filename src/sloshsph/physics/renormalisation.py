@@ -27,7 +27,7 @@ term uses it in the form −Σ_j m_j (p_i/ρ_i² L_i + p_j/ρ_j² L_j) ∇_i W_i
 antisymmetric in the pair (linear momentum is conserved) and reduces to the classic term
 where L = I (:func:`sloshsph.physics.rates.fluid_pair`).
 
-The neighbour traversal is the 2D grid's (:func:`sloshsph.neighbors.row_slice`).
+The neighbour traversal is the grid's own dimension's (:func:`sloshsph.neighbors.block_slice`).
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..kernels import kernel_w_f_inv
-from ..neighbors import row_slice
+from ..neighbors import block_slice, block_slices
 from ..state import FLUID
 from ..vectors import row, set_row, vadd, vdot, vscale, vsub, vzero
 
@@ -64,8 +64,8 @@ def _particle(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, 
     w10 = 0.0
     w11 = 0.0
     s = vzero(like)
-    for part in range(2 * reach + 1):
-        start, stop = row_slice(cell_of[i], part, like[0], like[1], cell_start, reach)
+    for part in range(block_slices(like, reach)):
+        start, stop = block_slice(cell_of[i], part, like, cell_start, reach)
         for kk in range(start, stop):
             j = order[kk]
             if j == i:

@@ -24,7 +24,7 @@ concentration gradient).  The sums run over fluid and wall particles alike.
   their step Δt = CFL·h/c0 this is the velocity δu_i = δr_i/Δt = −4 h U_max ∇C_i
   (``coefficient`` scales it, default 1).
 
-The neighbour traversal is the 2D grid's (:func:`sloshsph.neighbors.row_slice`).
+The neighbour traversal is the grid's own dimension's (:func:`sloshsph.neighbors.block_slice`).
 
 Free surface (Marrone, Colagrossi, Le Touzé & Graziani 2010, J. Comput. Phys. 229:3652-3663):
 λ_i, the smallest eigenvalue of L_i = Σ_j V_j (x_j − x_i) ⊗ ∇_i W_ij, is ≈ 1 inside the
@@ -50,7 +50,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..kernels import kernel_w_dw, kernel_w_f_inv
-from ..neighbors import row_slice
+from ..neighbors import block_slice, block_slices
 from ..state import FLUID
 from ..vectors import add_row, row, vadd, vdot, vscale, vsub, vzero
 
@@ -85,8 +85,8 @@ def _particle(i, x, vol, h, kind, cell_of, cell_start, order, like, reach, kid, 
     l01 = 0.0
     l10 = 0.0
     l11 = 0.0
-    for part in range(2 * reach + 1):
-        start, stop = row_slice(cell_of[i], part, like[0], like[1], cell_start, reach)
+    for part in range(block_slices(like, reach)):
+        start, stop = block_slice(cell_of[i], part, like, cell_start, reach)
         for k in range(start, stop):
             j = order[k]
             xij = vsub(x_i, row(x, j, like))
