@@ -267,6 +267,103 @@ def _block_slice(cell, slot, like, cell_start, reach):
     return None
 
 
+def forward_slices(like, reach):
+    """Number of slices of the forward half of the block around a cell (the pair loop's
+    each-pair-once traversal, :func:`forward_slice`): 1 + reach in 2D, 1 + reach + reach·(2·reach + 1)
+    in 3D."""
+    if len(like) == 3:
+        return 1 + reach + reach * (2 * reach + 1)
+    return 1 + reach
+
+
+def forward_slice(c0, within, first, part, like, cell_start, reach):
+    """``(start, stop)`` slice of ``order`` for slice ``part`` of the forward half of the block
+    of cells around the cell ``within`` of slab ``c0`` (its number is c0·(cells per slab) +
+    within; in 2D ``within`` is cy), for the particle at position ``first − 1`` of ``order``: the cells
+    after ``cell`` in the numbering (last axis fastest) that lie in its block, so that each pair
+    of the block is met once, from its particle earlier in that order.
+
+    2D (cells cx·ncy + cy): part 0 is the rest of the own cell with the cells above it in the own
+    column (from ``first``), part k ≥ 1 the block's part of column cx + k.  3D: part 0 the rest
+    of the own cell with the cells after it along the last axis; parts 1 … reach the block's
+    part of the rows c1 + 1 … c1 + reach of the own slab c0; the next reach·(2·reach + 1) parts
+    the block's rows of the slabs c0 + 1 … c0 + reach.  Slices outside the grid are empty."""
+    if len(like) == 3:
+        return _forward_slice_3d(c0, within, first, part, like[0], like[1], like[2], cell_start, reach)
+    return _forward_slice_2d(c0, within, first, part, like[0], like[1], cell_start, reach)
+
+
+@njit(cache=True, inline="always")
+def _forward_slice_2d(cx, cy, first, part, ncx, ncy, cell_start, reach):
+    if part == 0:
+        return first, cell_start[cx * ncy + min(cy + reach, ncy - 1) + 1]
+    col = cx + part
+    if col >= ncx:
+        return 0, 0
+    return cell_start[col * ncy + max(cy - reach, 0)], cell_start[col * ncy + min(cy + reach, ncy - 1) + 1]
+
+
+@njit(cache=True, inline="always")
+def _forward_slice_3d(c0, within, first, part, n0, n1, n2, cell_start, reach):
+    c2 = within % n2
+    c1 = within // n2
+    c01 = c0 * n1 + c1
+    lo2 = max(c2 - reach, 0)
+    hi2 = min(c2 + reach, n2 - 1) + 1
+    if part == 0:
+        return first, cell_start[c01 * n2 + hi2]
+    if part <= reach:
+        r1 = c1 + part
+        if r1 >= n1:
+            return 0, 0
+        return cell_start[(c0 * n1 + r1) * n2 + lo2], cell_start[(c0 * n1 + r1) * n2 + hi2]
+    q = part - reach - 1
+    side = 2 * reach + 1
+    s0 = c0 + 1 + q // side
+    r1 = c1 - reach + q % side
+    if s0 >= n0 or r1 < 0 or r1 >= n1:
+        return 0, 0
+    return cell_start[(s0 * n1 + r1) * n2 + lo2], cell_start[(s0 * n1 + r1) * n2 + hi2]
+
+
+@overload(forward_slices, inline="always")
+def _forward_slices(like, reach):
+    if _length(like) == 3:
+        return lambda like, reach: 1 + reach + reach * (2 * reach + 1)
+    if _length(like) == 2:
+        return lambda like, reach: 1 + reach
+    return None
+
+
+@overload(forward_slice)
+def _forward_slice(c0, within, first, part, like, cell_start, reach):
+    if _length(like) == 3:
+        return lambda c0, within, first, part, like, cell_start, reach: _forward_slice_3d(
+            c0, within, first, part, like[0], like[1], like[2], cell_start, reach)
+    if _length(like) == 2:
+        return lambda c0, within, first, part, like, cell_start, reach: _forward_slice_2d(
+            c0, within, first, part, like[0], like[1], cell_start, reach)
+    return None
+
+
+def slab_cells(like):
+    """Cells in one slab of the first axis (all cells with the same c0): the pair loop's strips
+    are runs of slabs."""
+    count = 1
+    for n in like[1:]:
+        count *= n
+    return count
+
+
+@overload(slab_cells, inline="always")
+def _slab_cells(like):
+    if _length(like) == 3:
+        return lambda like: like[1] * like[2]
+    if _length(like) == 2:
+        return lambda like: like[1]
+    return None
+
+
 @njit(cache=True)
 def count_neighbours(x, radius, cell_of, cell_start, order, counts, reach):
     """Number of particles within ``radius`` of each particle (itself excluded)."""

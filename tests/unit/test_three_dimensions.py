@@ -62,3 +62,31 @@ def test_the_gather_rates_in_three_dimensions_equal_the_pairwise_sums():
     assert np.max(np.abs(acc - acc_ref)) <= 1e-9 * np.max(np.abs(acc_ref))
     assert np.max(np.abs(drho - drho_ref)) <= 1e-9 * np.max(np.abs(drho_ref))
     assert np.max(np.abs(acc_ref)) > 0 and np.max(np.abs(drho_ref)) > 0
+
+
+def test_the_production_pair_loop_in_three_dimensions_equals_the_gather_form():
+    """Each pair once, in coloured strips of first-axis slabs (neighbors.forward_slice in 3D):
+    the same accelerations, density rates, XSPH corrections, μ_max and wall loads as the gather
+    form, on a cloud with a floor of wall particles (1e-9 of each quantity's largest value)."""
+    from sloshsph.physics.rates import compute_rates
+    x, v, rho, p, m = _cloud(900, seed=5)
+    n = len(x)
+    kind = np.zeros(n, np.int8)
+    kind[x[:, 2] < 0.012] = 1  # a floor
+    v[kind == 1] = 0.0
+    grid = CellGrid.covering(x.min(0) - 2 * H, x.max(0) + 2 * H, 2 * H, n)
+    grid.build(x)
+    constants = PairConstants(kid=KID, support2=4.0, symmetrize_max=False, uniform_h=True, alpha=0.05, beta=0.0,
+                              nu=1e-4, eps_xsph=0.3, diffusion=DIFFUSION_MOLTENI, delta_c0=0.1 * C0,
+                              rho0_over_b=7.0 / C0 ** 2, rho0=RHO0, inv_gamma=1.0 / 7.0, wall_continuity=False)
+    out = []
+    for fn in (compute_rates, compute_rates_gather):
+        res = [np.full((n, 3), np.nan), np.full(n, np.nan), np.full((n, 3), np.nan), np.full(n, np.nan),
+               np.full((n, 3), np.nan)]
+        fn(x, v, v, rho, p, np.full(n, C0), m, np.full(n, H), kind, grid, constants, (0.0, 0.0, -9.81),
+           NoRepulsion(), *res[:4], load=res[4])
+        out.append(res)
+    for a, b, label in zip(*out, ["acc", "drho", "xsph", "mu_max", "load"]):
+        assert np.all(np.isfinite(a)), label
+        assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(b)), label
+    assert np.max(np.abs(out[1][4][kind == 1])) > 0  # the floor carries a load

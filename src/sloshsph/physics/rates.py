@@ -24,8 +24,11 @@ form it is tested against (:func:`compute_rates_gather`) and the force series on
 (:func:`wall_loads`) call them, and Numba inlines them.
 
 Vectors are tuples of the space's dimension (:mod:`sloshsph.vectors`); the dimension comes
-from the grid's cell counts.  The traversal of the production loop (each pair once, in
-coloured strips of cell columns) is the 2D grid's; the pair functions are not.
+from the grid's cell counts.  The production loop visits each pair once, in coloured strips of
+first-axis slabs of cells (a 2D grid's columns), in 2D and 3D
+(:func:`sloshsph.neighbors.forward_slice`); the gather loops visit the whole block
+(:func:`sloshsph.neighbors.block_slice`).  The renormalisation pass and particle shifting are
+still 2D only.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ import numpy as np
 from numba import get_num_threads, njit, prange
 
 from ..kernels import kernel_w_dw, kernel_w_f_inv, pair_smoothing_length
-from ..neighbors import block_slice, block_slices
+from ..neighbors import block_slice, block_slices, forward_slice, forward_slices, slab_cells
 from ..state import FLUID
 from ..vectors import add_row, matvec_row, row, set_row, sub_row, vadd, vdot, vscale, vsub, vzero
 from .continuity import continuity_rate, diffusion_factor, hydrostatic_differences, riemann_continuity
@@ -424,7 +427,7 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
     division that would raise — the tests cost 6–8 % of this loop."""
     dim = len(like)
     ncx = like[0]
-    ncy = like[1]
+    slab = slab_cells(like)
     keep_mu = mu_max.shape[0] > 0
     keep_load = load.shape[0] > 0
     has_xsph = k.eps_xsph > 0.0
@@ -434,8 +437,8 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
     series_1 = 0.5 * (k.inv_gamma - 1.0)
     series_2 = (k.inv_gamma - 1.0) * (k.inv_gamma - 2.0) / 6.0
     for cx in range(lo_col, hi_col):
-        for cy in range(ncy):
-            cell = cx * ncy + cy
+        for cy in range(slab):
+            cell = cx * slab + cy
             for ki in range(cell_start[cell], cell_start[cell + 1]):
                 i = order[ki]
                 fluid_i = kind[i] == FLUID
@@ -447,19 +450,23 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
                 load_i = vzero(like)
                 d_i = 0.0
                 mu_i = 0.0
-                # the forward half of the (2·reach + 1)² block, in 1 + reach slices (cells are
-                # numbered column by column): the rest of the own cell with the cells above it
-                # in the own column, then the block's part of each column to the right
-                for part in range(reach + 1):
-                    if part == 0:
-                        start = ki + 1
-                        stop = cell_start[cx * ncy + min(cy + reach, ncy - 1) + 1]
+                # the forward half of the block around the cell (neighbors.forward_slice), in
+                # 2D written out here (measured 5–9 % faster than calling the helper): the rest
+                # of the own cell with the cells above it in the own column, then the block's
+                # part of each column to the right
+                for part in range(forward_slices(like, reach)):
+                    if dim == 2:
+                        if part == 0:
+                            start = ki + 1
+                            stop = cell_start[cx * slab + min(cy + reach, slab - 1) + 1]
+                        else:
+                            col = cx + part
+                            if col >= ncx:
+                                break
+                            start = cell_start[col * slab + max(cy - reach, 0)]
+                            stop = cell_start[col * slab + min(cy + reach, slab - 1) + 1]
                     else:
-                        col = cx + part
-                        if col >= ncx:
-                            break
-                        start = cell_start[col * ncy + max(cy - reach, 0)]
-                        stop = cell_start[col * ncy + min(cy + reach, ncy - 1) + 1]
+                        start, stop = forward_slice(cx, cy, ki + 1, part, like, cell_start, reach)
                     for kk in range(start, stop):
                         j = order[kk]
                         fluid_j = kind[j] == FLUID
@@ -542,22 +549,23 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
 
 
 @njit(cache=True, error_model="numpy")
-def _balance(cell_start, ncy, width, ncx, nstrips, colour, nthreads, bounds):
+def _balance(cell_start, slab, width, ncx, nstrips, colour, nthreads, bounds):
     """Split the strips of one colour (colour, colour + 2, …) into ``nthreads`` runs of
     consecutive strips holding about equal numbers of particles: ``bounds[t]:bounds[t+1]``
-    are thread t's strip numbers k (strip colour + 2k).  Cells are numbered column by column,
+    are thread t's strip numbers k (strip colour + 2k).  Cells are numbered slab by slab (``slab``
+    cells with the same first-axis index: a 2D grid column),
     so a strip's particle count is the difference of two ``cell_start`` entries."""
     count = (nstrips - colour + 1) // 2
     total = 0
     for k in range(count):
         s = colour + 2 * k
-        total += cell_start[min((s + 1) * width, ncx) * ncy] - cell_start[s * width * ncy]
+        total += cell_start[min((s + 1) * width, ncx) * slab] - cell_start[s * width * slab]
     bounds[0] = 0
     t = 1
     acc = 0
     for k in range(count):
         s = colour + 2 * k
-        acc += cell_start[min((s + 1) * width, ncx) * ncy] - cell_start[s * width * ncy]
+        acc += cell_start[min((s + 1) * width, ncx) * slab] - cell_start[s * width * slab]
         while t < nthreads and acc * nthreads >= t * total:
             bounds[t] = k + 1
             t += 1
@@ -572,7 +580,7 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, re
     """:func:`compute_rates` on ``nthreads`` threads (the Numba thread count)."""
     n = x.shape[0]
     ncx = like[0]
-    ncy = like[1]
+    slab = slab_cells(like)  # cells per slab of the first axis (a 2D grid column)
     P = work[:, 0]
     V = work[:, 1]
     has_xsph = k.eps_xsph > 0.0  # else dx_xsph may be empty
@@ -594,7 +602,7 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, re
     bounds = np.empty(nthreads + 1, np.int64)
     c_mu = np.zeros(nthreads)  # per thread: no shared write
     for colour in range(2):
-        _balance(cell_start, ncy, width, ncx, nstrips, colour, nthreads, bounds)
+        _balance(cell_start, slab, width, ncx, nstrips, colour, nthreads, bounds)
         for t in prange(nthreads):
             for s_k in range(bounds[t], bounds[t + 1]):
                 s = colour + 2 * s_k
