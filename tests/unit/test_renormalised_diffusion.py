@@ -13,7 +13,7 @@ from sloshsph.kernels import KERNELS
 from sloshsph.neighbors import CellGrid
 from sloshsph.physics.rates import (DIFFUSION_ANTUONO, DIFFUSION_MOLTENI, KGC_CONSERVATIVE, KGC_CONSISTENT,
                                     KGC_NONE, PairConstants, compute_rates, compute_rates_gather)
-from sloshsph.physics.renormalisation import corrections, density_gradient
+from sloshsph.physics.renormalisation import corrections
 
 KID = KERNELS["wendland_c2"].kid
 DX, C0, RHO0 = 0.01, 20.0, 1000.0
@@ -53,10 +53,9 @@ def test_the_renormalised_gradient_is_exact_for_a_linear_field():
     n = len(x)
     a, b = 3.0, -40.0
     rho = RHO0 + a * x[:, 0] + b * x[:, 1]
-    out = np.full((n, 2), np.nan)
-    density_gradient(x, rho, np.full(n, RHO0 * DX * DX), np.full(n, H), np.zeros(n, np.int8), _grid(x), KID, 2.0,
-                     out)
-    assert np.allclose(out, [a, b], rtol=0, atol=1e-9 * abs(b))
+    out = np.full((n, 6), np.nan)
+    corrections(x, rho, np.full(n, RHO0 * DX * DX), np.full(n, H), np.zeros(n, np.int8), _grid(x), KID, 2.0, out)
+    assert np.allclose(out[:, :2], [a, b], rtol=0, atol=1e-9 * abs(b))
 
 
 def test_a_linearly_stratified_density_is_not_diffused():
@@ -87,12 +86,17 @@ def test_it_is_a_flux_and_damps_noise():
 @pytest.mark.parametrize("spacing", [1.0, 4.0])
 def test_isolated_particles_fall_back_to_molteni(spacing):
     """A pair alone (a singular renormalisation matrix) gets no gradient, so the term is
-    Molteni's 2(ρ_j − ρ_i) (exact equality); beyond the support, nothing."""
+    Molteni's 2(ρ_j − ρ_i) (exact equality) and pulls the densities together; beyond the
+    support (4Δx > 2h), nothing."""
     x = np.array([[0.0, 0.0], [spacing * DX, 0.0]])
     rho = np.array([1000.0, 1005.0])
     antuono, _ = drho_of(x, rho, DIFFUSION_ANTUONO)
     molteni, _ = drho_of(x, rho, DIFFUSION_MOLTENI)
     assert np.array_equal(antuono, molteni)
+    if spacing * DX < 2 * H:
+        assert antuono[0] > 0 > antuono[1]
+    else:
+        assert np.all(antuono == 0)
 
 
 def _rates_kgc(x, p, kgc, kind=None, v=None):

@@ -426,7 +426,6 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
     zero gives inf or NaN (which the run's health check reports) instead of a test before each
     division that would raise — the tests cost 6–8 % of this loop."""
     dim = len(like)
-    ncx = like[0]
     slab = slab_cells(like)
     keep_mu = mu_max.shape[0] > 0
     keep_load = load.shape[0] > 0
@@ -450,23 +449,11 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
                 load_i = vzero(like)
                 d_i = 0.0
                 mu_i = 0.0
-                # the forward half of the block around the cell (neighbors.forward_slice), in
-                # 2D written out here (measured 5–9 % faster than calling the helper): the rest
-                # of the own cell with the cells above it in the own column, then the block's
-                # part of each column to the right
+                # the forward half of the block around the cell (neighbors.forward_slice): in 2D
+                # the rest of the own cell with the cells above it in the own column, then the
+                # block's part of each column to the right
                 for part in range(forward_slices(like, reach)):
-                    if dim == 2:
-                        if part == 0:
-                            start = ki + 1
-                            stop = cell_start[cx * slab + min(cy + reach, slab - 1) + 1]
-                        else:
-                            col = cx + part
-                            if col >= ncx:
-                                break
-                            start = cell_start[col * slab + max(cy - reach, 0)]
-                            stop = cell_start[col * slab + min(cy + reach, slab - 1) + 1]
-                    else:
-                        start, stop = forward_slice(cx, cy, ki + 1, part, like, cell_start, reach)
+                    start, stop = forward_slice(cx, cy, ki + 1, part, like, cell_start, reach)
                     for kk in range(start, stop):
                         j = order[kk]
                         fluid_j = kind[j] == FLUID
@@ -626,15 +613,19 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, re
     return a_max, max(c_max, c_mu.max())
 
 
+_NO_CORRECTIONS = np.zeros((0, CORRECTIONS_WIDTH))  # what the pair terms read when neither is on
+
+
 def _corrections(x, rho, m, h, kind, grid, constants, corr):
     """The renormalisation the pair terms read (Antuono et al.'s diffusion, Bonet & Lok's
     correction), into ``corr`` (allocated when None or of another length); an empty array when
     neither is on."""
     if constants.diffusion != DIFFUSION_ANTUONO and constants.kgc == KGC_NONE:
-        return np.zeros((0, CORRECTIONS_WIDTH))
+        return _NO_CORRECTIONS
     if corr is None or corr.shape != (x.shape[0], CORRECTIONS_WIDTH):
         corr = np.empty((x.shape[0], CORRECTIONS_WIDTH))
-    corrections(x, rho, m, h, kind, grid, constants.kid, math.sqrt(constants.support2), corr)
+    corrections(x, rho, m, h, kind, grid, constants.kid, math.sqrt(constants.support2), corr,
+                constants.symmetrize_max)
     return corr
 
 

@@ -34,13 +34,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit, prange
 
-from ..kernels import kernel_w_f_inv
+from ..kernels import kernel_w_f_inv, pair_smoothing_length
 from ..neighbors import block_slice, block_slices
 from ..state import FLUID
-from ..vectors import row, set_row, vadd, vdot, vscale, vsub, vzero
+from ..vectors import row, vadd, vdot, vscale, vsub, vzero
 
 MIN_DETERMINANT = 0.05  # |det A| below this (≈ 1 in a full support): no correction there
 GRADIENT, MATRIX = 0, 2  # columns of the corrections array: ⟨∇ρ⟩^L (2), then L_i row by row (4)
@@ -48,7 +47,7 @@ WIDTH = 6
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def _particle(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, kid, support):
+def _particle(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, kid, support, symmetrize_max):
     """(⟨∇ρ⟩^L_i over the fluid neighbours, the inverse of A_i over all neighbours as its four
     entries) of fluid particle ``i`` (2D); zero gradient and the identity where the matrix
     concerned is nearly singular."""
@@ -72,7 +71,7 @@ def _particle(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, 
                 continue
             xij = vsub(x_i, row(x, j, like))
             r2 = vdot(xij, xij)
-            hij = 0.5 * (h[i] + h[j])
+            hij = pair_smoothing_length(h[i], h[j], symmetrize_max)  # as the pair terms
             if r2 >= (support * hij) ** 2:
                 continue
             _, f = kernel_w_f_inv(kid, math.sqrt(r2), 1.0 / hij, dim)
@@ -107,7 +106,7 @@ def _particle(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, 
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def _corrections(x, rho, m, h, kind, cell_of, cell_start, order, like, reach, kid, support, out):
+def _corrections(x, rho, m, h, kind, cell_of, cell_start, order, like, reach, kid, support, symmetrize_max, out):
     n = x.shape[0]
     vol = m / rho
     for i in prange(n):
@@ -119,7 +118,8 @@ def _corrections(x, rho, m, h, kind, cell_of, cell_start, order, like, reach, ki
             out[i, 4] = 0.0
             out[i, 5] = 1.0
             continue
-        result = _particle(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, kid, support)
+        result = _particle(i, x, rho, vol, h, kind, cell_of, cell_start, order, like, reach, kid, support,
+                           symmetrize_max)
         out[i, 0] = result[0][0]
         out[i, 1] = result[0][1]
         out[i, 2] = result[1]
@@ -128,19 +128,12 @@ def _corrections(x, rho, m, h, kind, cell_of, cell_start, order, like, reach, ki
         out[i, 5] = result[4]
 
 
-def corrections(x, rho, m, h, kind, grid, kid, support, out) -> None:
+def corrections(x, rho, m, h, kind, grid, kid, support, out, symmetrize_max=False) -> None:
     """Per particle, into ``out`` (N, 6): the renormalised density gradient ⟨∇ρ⟩^L [kg/m⁴]
     (columns 0–1; zero for walls and where A is nearly singular) and the kernel-gradient
     correction matrix L = A⁻¹ of Bonet & Lok (1999) row by row (columns 2–5; the identity for
-    walls and where A is nearly singular)."""
+    walls and where A is nearly singular).  Pairs use the pair terms' smoothing length
+    (``symmetrize_max``: max(h_i, h_j), else the mean)."""
     if x.shape[1] != 2:
         raise NotImplementedError("the renormalisation corrections are two-dimensional for now")
-    _corrections(x, rho, m, h, kind, *grid.arrays(), kid, support, out)
-
-
-def density_gradient(x, rho, m, h, kind, grid, kid, support, out) -> None:
-    """The renormalised density gradient ⟨∇ρ⟩^L of every fluid particle [kg/m⁴] into ``out``
-    (N, dim): columns 0–1 of :func:`corrections`."""
-    full = np.empty((x.shape[0], WIDTH))
-    corrections(x, rho, m, h, kind, grid, kid, support, full)
-    out[:] = full[:, :2]
+    _corrections(x, rho, m, h, kind, *grid.arrays(), kid, support, symmetrize_max, out)
