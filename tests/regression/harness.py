@@ -115,13 +115,21 @@ def record(name: str, dump: Path | None = None) -> dict:
             "state": arrays}
 
 
-def _close(a, b, rtol: float) -> bool:
+def _close(a, b, rtol: float, floor: float = 1e-300) -> bool:
+    """Equal, or within ``rtol`` of the larger magnitude; the values of a history (a list of
+    numbers) within ``rtol`` of the history's largest magnitude, so that a value that is
+    physically zero (a round-off residue, e.g. the cavity's centre pressure of 1e-16 Pa in a
+    history of 1e-6 Pa) is judged on the history's scale, as round-off is."""
     if isinstance(a, dict) and isinstance(b, dict):
         return a.keys() == b.keys() and all(_close(a[k], b[k], rtol) for k in a)
     if isinstance(a, list) and isinstance(b, list):
-        return len(a) == len(b) and all(_close(x, y, rtol) for x, y in zip(a, b))
+        if len(a) != len(b):
+            return False
+        numbers = [abs(v) for v in a + b if isinstance(v, float) and math.isfinite(v)]
+        scale = max(numbers, default=floor)
+        return all(_close(x, y, rtol, max(floor, scale)) for x, y in zip(a, b))
     if isinstance(a, float) and isinstance(b, float):
-        return a == b or (math.isfinite(a) and math.isfinite(b) and abs(a - b) <= rtol * max(abs(a), abs(b), 1e-300))
+        return a == b or (math.isfinite(a) and math.isfinite(b) and abs(a - b) <= rtol * max(abs(a), abs(b), floor))
     return a == b
 
 
