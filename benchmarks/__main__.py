@@ -4,7 +4,7 @@
     (also: make bench)
 
 ``--only`` runs some parts of the table: ``main``, ``pysph``, ``scaling``, ``parallel``,
-``variants``, ``coupled``, ``schemes`` (default: all).  ``--passes K`` (default 3) measures the main run, every size and
+``variants``, ``coupled``, ``schemes``, ``3d`` (default: all).  ``--passes K`` (default 3) measures the main run, every size and
 every variant K times, in separate passes over the list (every other pass in reverse order, so
 that a slow drift of the machine's speed does not favour the rows measured first), and keeps the
 fastest of each: the machine is shared, and a disturbance during one measurement slows it by up
@@ -28,7 +28,10 @@ ratio — and the derived figures:
 * a coupled structure against the same motion prescribed (tld-sway);
 * the WCSPH corrections' cost per particle-step on ``benchmark-dam-break`` (particle
   shifting, δ+ and Lind; Riemann-solver SPH; Antuono's diffusion; the kernel-gradient
-  correction; Π between fluid particles only), against today's default.
+  correction; Π between fluid particles only), against today's default;
+* 3D: ``benchmark-dam-break-3d`` run to its end (0.2 s) against DualSPHysics 5.4's 3D dam break
+  on this machine (6.0·10⁵ particle-steps/s, 2 090 steps), and the 3D cost per particle-step
+  from ~10⁵ to ~10⁶ particles (``--quick``: 10⁵ only) with its peak memory per particle.
 
 particle-steps/s = (fluid + wall particles) × steps / wall seconds, compile/load excluded
 (reported separately).
@@ -49,8 +52,11 @@ from pathlib import Path
 import numba
 import numpy as np
 
-PARTS = ["main", "pysph", "scaling", "parallel", "variants", "coupled", "schemes"]
+PARTS = ["main", "pysph", "scaling", "parallel", "variants", "coupled", "schemes", "3d"]
 DUALSPHYSICS = {"wall": 40.5, "steps": 6320, "rate": 3.27e6}
+# DualSPHysics 5.4 (CPU, 2 threads) on this machine, 3D dam break of issue 21: 124 621 particles
+# (70 800 fluid, 53 821 wall), 2 090 steps to 0.2 s in 430–433 s
+DUALSPHYSICS_3D = {"wall": 431.5, "steps": 2090, "particles": 124621, "rate": 6.0e5}
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -161,6 +167,26 @@ def main() -> None:
         coupled_part(t, show, passes)
     if "schemes" in parts:
         schemes_part(t, show, passes)
+    if "3d" in parts:
+        three_d_part(t, args.quick, show, passes)
+
+
+def three_d_part(t: int, quick: bool, show, passes: int = 3) -> None:
+    """The 3D yardstick to its end, then the 3D cost per particle-step at growing sizes."""
+    runs = [measure("benchmark-dam-break-3d", full=True, threads=t) for _ in range(passes)]
+    best = fastest(runs)
+    show("benchmark-dam-break-3d (0.2 s, as specified)", best,
+         f"{best['rate'] / DUALSPHYSICS_3D['rate']:.2f}× DualSPHysics")
+    print(f"  steps to 0.2 s: {best['steps']} (DualSPHysics: {DUALSPHYSICS_3D['steps']}, "
+          f"{100 * (best['steps'] / DUALSPHYSICS_3D['steps'] - 1):+.1f} %); compile/load {best['compile']:.2f} s; "
+          "wall s of the runs: " + ", ".join(f"{r['wall']:.2f}" for r in runs), flush=True)
+    sizes = [0.02] if quick else [0.02, 0.01, 0.007]
+    base = None
+    for dx in sizes:
+        r = fastest([measure("benchmark-dam-break-3d", dx=dx, steps=20, repeat=2, threads=t) for _ in range(passes)])
+        per = 1e9 / r["rate"]
+        base = base or per
+        show(f"benchmark-dam-break-3d, dx {dx:g} m (20 steps)", r, f"{per:.0f} ns/p-step ({per / base:.2f}×)")
 
 
 def _pass_order(items: list, k: int) -> list:

@@ -30,6 +30,13 @@ def natural_frequency(length: float, depth: float, mode: int = 1, g: float = 9.8
     return math.sqrt(g * k * math.tanh(k * depth))
 
 
+def box_natural_frequency(length: float, breadth: float, depth: float, m: int, n: int, g: float = 9.81) -> float:
+    """ω_mn [rad/s] of mode (m, n) of a rectangular box L × B filled to ``depth``:
+    ω² = g·k·tanh(k·h), k² = (mπ/L)² + (nπ/B)² (Faltinsen & Timokha 2009, §4.3)."""
+    k = math.hypot(m * math.pi / length, n * math.pi / breadth)
+    return math.sqrt(g * k * math.tanh(k * depth))
+
+
 def _modes(length, depth, omega, g, n_max):
     for n in range(1, n_max + 1, 2):
         k = n * math.pi / length

@@ -35,7 +35,7 @@ from .engine import Engine
 from .errors import CaseError, OutputError, RunFailed, output_error
 from .io import SnapshotWriter, atomic_write_text, write_impacts_csv, write_json, write_probes_csv
 from .setup import Case, Estimate, estimate, resolve_case
-from .simulation import MOTION_COLUMNS, simulate
+from .simulation import motion_columns, simulate
 from .summary import NO_CHECKPOINT, force_series, impact_events, motion_series, probe_series, summarize
 from .threads import ThreadGovernor
 
@@ -212,7 +212,7 @@ def write_outputs(result: Result, sim) -> None:
     write_probes_csv(out / "probes.csv", sim.parts.probes.names, sim.loop.times, sim.loop.rows)
     if sim.parts.forces is not None:
         write_probes_csv(out / "forces.csv", sim.parts.forces.names, sim.loop.times, sim.loop.force_rows)
-    write_probes_csv(out / "motion.csv", list(MOTION_COLUMNS), sim.loop.times, sim.loop.motion_rows)
+    write_probes_csv(out / "motion.csv", list(motion_columns(case.derived.dim)), sim.loop.times, sim.loop.motion_rows)
     write_impacts_csv(out / "impacts.csv", result.events, case.derived.impact_threshold)
     if case.output.plots:
         write_run_plots(out, case, result.series, result.events, result.motion_series)

@@ -35,6 +35,7 @@ from .structure import StructureOptions
 
 # [x, y], [x0, x1], [horizontal, vertical]: two finite numbers
 Pair = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=2)]
+Point = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=2, max_length=3)]  # 2D or 3D
 
 
 _Section = Section
@@ -82,20 +83,24 @@ class FluidSection(_Section):
         "auto", description='numerical sound speed c0 [m/s]; "auto": 10·sqrt(2·g·H), H the '
         "highest fluid column (Monaghan 1994), or 10× the lid speed without gravity")
     gravity: Union[float, list[float]] = Field(
-        9.81, description="gravity [m/s²]: a magnitude (pointing -y) or a vector [gx, gy]")
+        9.81, description="gravity [m/s²]: a magnitude (pointing down: -y in 2D, -z in 3D) or a vector "
+        "[gx, gy] (2D) / [gx, gy, gz] (3D)")
     gamma: float = Field(7.0, gt=1, description="Tait exponent γ [-] (Batchelor 1967)")
 
     @field_validator("gravity")
     @classmethod
     def _gravity_shape(cls, value):
-        if isinstance(value, list) and len(value) != 2:
-            raise ValueError("gravity vector must have 2 components [gx, gy]")
+        if isinstance(value, list) and len(value) not in (2, 3):
+            raise ValueError("gravity vector must have 2 components [gx, gy] (2D) or 3 [gx, gy, gz] (3D)")
         return value
 
 
 class TankSection(_Section):
-    shape: str = Field("rectangle", description='tank outline: "rectangle", "chamfered" or "polygon"')
-    width: float = Field(1.0, gt=0, description="inner width [m]; tank frame origin at the bottom-left inner corner")
+    shape: str = Field("rectangle", description='tank outline: "rectangle", "chamfered" or "polygon" (2D); '
+                       '"box" (3D: x along the length, y across, z up)')
+    width: float = Field(1.0, gt=0, description="inner width [m] (3D: the length, along x); tank frame origin at the "
+                         "bottom-left inner corner")
+    breadth: Union[float, None] = Field(None, gt=0, description="box (3D): inner breadth, along y [m]")
     height: float = Field(1.0, gt=0, description="inner height [m]")
     chamfer_bottom: Pair = Field(
         [0.0, 0.0], description="chamfered: [horizontal, vertical] size of the cut bottom corners [m]")
@@ -115,9 +120,13 @@ class TankSection(_Section):
 class FillBlock(_Section):
     x: Union[Pair, None] = Field(None, description="[x0, x1] of a fluid block [m] (tank frame)")
     y: Union[Pair, None] = Field(None, description="[y0, y1] of a fluid block [m] (tank frame)")
+    z: Union[Pair, None] = Field(None, description="3D: [z0, z1] of a fluid block [m] (tank frame; z up)")
     depth: Union[float, None] = Field(None, gt=0, description="full-width layer of this depth [m]")
     wave_amplitude: float = Field(0.0, description="depth layer: surface starts as depth + a·cos(nπx/L) [m]")
-    wave_mode: int = Field(1, ge=1, description="depth layer: sloshing mode n of the initial surface [-]")
+    wave_mode: int = Field(1, ge=0, description="depth layer: sloshing mode n of the initial surface [-] (3D: "
+                           "the mode number m along x)")
+    wave_mode_y: int = Field(0, ge=0, description="3D depth layer: the mode number n along y of the initial "
+                             "wave (mode (m, n); 2D: unused)")
     wave_start: Literal["elevation", "velocity"] = Field(
         "elevation", description='"elevation": the surface starts displaced, at rest (column-hydrostatic '
         'pressure); "velocity": the surface starts flat with the linear mode\'s velocity field, '
@@ -127,13 +136,13 @@ class FillBlock(_Section):
     def _one_form(self):
         if self.depth is None and (self.x is None or self.y is None):
             raise ValueError("give either depth or both x = [x0, x1] and y = [y0, y1]")
-        if self.depth is not None and (self.x is not None or self.y is not None):
+        if self.depth is not None and (self.x is not None or self.y is not None or self.z is not None):
             raise ValueError("give either depth or x/y, not both")
         if self.wave_amplitude and self.depth is None:
             raise ValueError("wave_amplitude needs a depth layer")
         if self.depth is not None and abs(self.wave_amplitude) >= self.depth:
             raise ValueError("wave_amplitude must be smaller than the depth")
-        for name in ("x", "y"):
+        for name in ("x", "y", "z"):
             value = getattr(self, name)
             if value is not None and (len(value) != 2 or value[1] <= value[0]):
                 raise ValueError(f"{name} must be [low, high] with low < high")
@@ -277,11 +286,13 @@ class Probe(_Section):
     type: Literal["pressure", "front", "elevation"] = Field(..., description="probe kind")
     diameter: float = Field(0.0, ge=0, description="pressure: sensor face diameter [m]; the reading "
                             "is the mean over 5 points across the face (0: a point sensor)")
-    position: Union[Pair, None] = Field(None, description="pressure: point [x, y] in the tank frame [m]")
+    position: Union[Point, None] = Field(None, description="pressure: point [x, y] (3D: [x, y, z]) in the "
+                                               "tank frame [m]")
     offset: Union[Auto, Annotated[float, Field(ge=0)]] = Field(
         "auto", description="pressure: distance the sampling point is moved from the wall into "
         'the fluid along the wall normal [m]; "auto": one fluid smoothing length h')
     x: Union[float, None] = Field(None, description="elevation: gauge abscissa in the tank frame [m]")
+    y: Union[float, None] = Field(None, description="elevation (3D): the gauge's y in the tank frame [m]")
     low_pass: float = Field(0.0, ge=0, description="pressure: the transducer's bandwidth [Hz]: the reading is the "
                             "first-order (RC) low-pass of the pressure, updated at every time step, with this "
                             "cut-off (0: the instantaneous pressure); probes.csv samples it every "
@@ -289,8 +300,8 @@ class Probe(_Section):
 
     @model_validator(mode="after")
     def _fields_for_type(self):
-        if self.type == "pressure" and (self.position is None or len(self.position) != 2):
-            raise ValueError("a pressure probe needs position = [x, y]")
+        if self.type == "pressure" and (self.position is None or len(self.position) not in (2, 3)):
+            raise ValueError("a pressure probe needs position = [x, y] (3D: [x, y, z])")
         if self.type == "elevation" and self.x is None:
             raise ValueError("an elevation probe needs x")
         if self.low_pass and self.type != "pressure":
@@ -299,9 +310,10 @@ class Probe(_Section):
 
 
 class MotionSegment(_Section):
-    type: Literal["sinusoid", "roll", "critically_damped"] = Field(..., description="segment law")
+    type: Literal["sinusoid", "roll", "pitch", "yaw", "critically_damped"] = Field(
+        ..., description='segment law ("pitch", "yaw": 3D rotations about y and z)')
     until: float = Field(..., gt=0, description="end time of the segment [s] (the last one goes on)")
-    direction: Literal["x", "y"] = Field("x", description="sinusoid/critically_damped: axis")
+    direction: Literal["x", "y", "z"] = Field("x", description="sinusoid/critically_damped: axis")
     amplitude: float = Field(0.0, description="sinusoid [m] / roll [deg] amplitude")
     period: float = Field(1.0, gt=0, description="period [s]")
     phase: float = Field(0.0, description="phase [deg]")
@@ -314,14 +326,17 @@ class MotionSection(_Section):
     """Rigid tank motion (see :mod:`sloshsph.motion` for the laws and sign conventions)."""
 
     type: str = Field("none", description='"none", "sinusoid", "roll", "table", "piecewise" (= "composite"), '
-                      '"structure" (the tank on a structure that the liquid moves: [motion.structure])')
-    direction: Literal["x", "y"] = Field("x", description='sinusoid: "x" sway or "y" heave')
+                      '"structure" (the tank on a structure that the liquid moves: [motion.structure]); 3D also '
+                      '"pitch" and "yaw" (rotations about y and z; "roll" is then about x)')
+    direction: Literal["x", "y", "z"] = Field("x", description='sinusoid: 2D "x" sway or "y" heave; 3D "x" surge, '
+                                              '"y" sway, "z" heave')
     amplitude: float = Field(0.0, description="sinusoid: amplitude [m]; roll: amplitude [deg]")
     period: float = Field(1.0, gt=0, description="sinusoid/roll: period [s]")
     phase: float = Field(0.0, description="sinusoid/roll: phase φ [deg] of A·sin(2πt/T + φ)")
     ramp: float = Field(0.0, ge=0, description="smooth ramp-in time [s] (amplitude × (1 − cos(πt/ramp))/2)")
-    pivot: Union[Auto, Pair] = Field(
-        "auto", description='roll/table/structure: pivot [x, y] in the tank frame [m]; "auto": centre of the bottom')
+    pivot: Union[Auto, Point] = Field(
+        "auto", description='roll/table/structure: pivot [x, y] (3D: [x, y, z]) in the tank frame [m]; "auto": '
+        'centre of the bottom')
     file: str = Field("", description="table: CSV/whitespace file of the motion (relative to the case file)")
     columns: list[str] = Field(["t", "x", "y", "theta"], description='table: column names in file order, '
                                'from "t", "x" [m], "y" [m], "theta" [deg], "skip"')
@@ -349,9 +364,10 @@ class MotionSection(_Section):
     @field_validator("columns")
     @classmethod
     def _known_columns(cls, value: list[str]) -> list[str]:
-        bad = [c for c in value if c not in ("t", "x", "y", "theta", "skip")]
+        bad = [c for c in value if c not in ("t", "x", "y", "z", "theta", "roll", "pitch", "yaw", "skip")]
         if bad or "t" not in value:
-            raise ValueError('columns must include "t" and use only t, x, y, theta, skip')
+            raise ValueError('columns must include "t" and use only t, x, y, theta, skip (3D: also z and one of '
+                             'roll, pitch, yaw)')
         return value
 
 

@@ -23,9 +23,10 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numba import njit, prange
 
-from .frames import Kinematics, inverse_transform, place_rigid, transform
+from .frames import Kinematics, inverse_transform, place_rigid, place_rigid_3d, transform
 from .geometry import (baffle_polygon, fill_surfaces, fill_velocities, fluid_particles, solid_particles,
                        surface_above, wall_particles)
+from .geometry3d import box_fluid_particles, box_wall_particles, mode_velocity_3d, surface_above_3d
 from .motion import build_motion
 from .neighbors import CellGrid
 from .physics.eos import hydrostatic_density, update_pressure
@@ -33,13 +34,15 @@ from .physics.rates import (DIFFUSION_ANTUONO, KGC, RIEMANN, PairConstants, comp
                             wall_loads)
 from .physics.renormalisation import WIDTH as CORRECTIONS_WIDTH
 from .physics.shifting import SHIFT_LIND, SHIFTING, add_shifting
-from .setup import Case, check_grid, grid_margin, sweep_box
+from .setup import Case, box_corners, check_grid, grid_margin, spray_room, sweep_box
 from .state import FLUID, WALL, Particles, permute_in_place, space
-from .structure import body_totals
+from .structure import body_totals, body_totals_3d
 
 
 def build_particles(case: Case) -> Particles:
     """Fluid lattice plus wall layers and baffles, with a hydrostatic initial density."""
+    if case.derived.dim == 3:
+        return build_particles_3d(case)
     d = case.derived
     tank, walls_at = d.tank, d.walls
     dx = case.particles.dx
@@ -80,6 +83,36 @@ def build_particles(case: Case) -> Particles:
         if velocity is not None:  # initial fluid velocity relative to the tank
             mine = np.nonzero(fluid_block == index)[0]
             v_slide[mine, 0], v_slide[mine, 1] = velocity(x[mine, 0], x[mine, 1])
+    return Particles(x=x, v=np.zeros_like(x), rho=rho, p=np.zeros(n_f + n_w), m=m, h=h, kind=kind,
+                     x_tank=x.copy(), pid=np.arange(n_f + n_w, dtype=np.int32), body=body, v_slide=v_slide)
+
+
+def build_particles_3d(case: Case) -> Particles:
+    """The 3D :func:`build_particles`: the box tank's wall shell and the fluid blocks'
+    lattice (:mod:`sloshsph.geometry3d`), with the hydrostatic initial density."""
+    d = case.derived
+    walls_at = d.walls
+    rho0 = d.rho0
+    boxes = list(d.fill_boxes)
+    fluid, fluid_surface, fluid_block, fluid_volume = box_fluid_particles(d.tank, boxes, case.particles.dx)
+    walls = box_wall_particles(d.tank, walls_at.spacing, walls_at.layers, walls_at.first_offset)
+    reach = walls_at.first_offset + walls_at.layers * walls_at.spacing
+    x = np.ascontiguousarray(np.concatenate([fluid, walls]))
+    n_f, n_w = len(fluid), len(walls)
+    kind = np.concatenate([np.full(n_f, FLUID, np.int8), np.full(n_w, WALL, np.int8)])
+    surface = np.concatenate([fluid_surface, surface_above_3d(walls, boxes, reach)])
+    rho = hydrostatic_density(surface - x[:, 2], rho0, d.g, d.tait_b, d.gamma)
+    if not d.treatment.evolves_density:
+        rho[n_f:] = rho0
+    m = np.concatenate([rho0 * fluid_volume, np.full(n_w, rho0 * walls_at.spacing ** 3)])
+    h = np.concatenate([np.full(n_f, d.h), np.full(n_w, walls_at.h)])
+    body = np.concatenate([np.full(n_f, -1, np.int16), np.zeros(n_w, np.int16)])
+    v_slide = np.zeros_like(x)
+    for index, (block, box) in enumerate(zip(case.fill, boxes)):
+        velocity = mode_velocity_3d(block, box, d.g)
+        if velocity is not None:  # initial fluid velocity relative to the tank
+            mine = np.nonzero(fluid_block == index)[0]
+            v_slide[mine, 0], v_slide[mine, 1], v_slide[mine, 2] = velocity(x[mine, 0], x[mine, 1], x[mine, 2])
     return Particles(x=x, v=np.zeros_like(x), rho=rho, p=np.zeros(n_f + n_w), m=m, h=h, kind=kind,
                      x_tank=x.copy(), pid=np.arange(n_f + n_w, dtype=np.int32), body=body, v_slide=v_slide)
 
@@ -285,6 +318,10 @@ class Engine:
         k = self.motion.at(t)
         self.kin = k
         self.kin_time = t
+        if k.dim == 3:
+            place_rigid_3d(s.x, s.v, self.rates_now.wall_acc, s.x_tank, s.v_slide, s.kind, move_fluid, self.pivot,
+                           k.d, k.dv, k.da, k.rotation(), k.angular_velocity(), k.angular_acceleration())
+            return
         place_rigid(s.x, s.v, self.rates_now.wall_acc, s.x_tank, s.v_slide, s.kind, move_fluid,
                     self.pivot[0], self.pivot[1], k.d[0], k.d[1], k.dv[0], k.dv[1], k.da[0], k.da[1],
                     k.theta, k.omega, k.alpha)
@@ -321,8 +358,7 @@ class Engine:
         margin = grid_margin(self.case, radius) + slack
         lower = self.tank.lower - margin
         upper = self.tank.upper + margin
-        corners = np.array([[lower[0], lower[1]], [upper[0], lower[1]], [upper[0], upper[1]], [lower[0], upper[1]]])
-        pts = transform(corners, k, self.pivot)
+        pts = transform(box_corners(lower, upper), k, self.pivot)
         return pts.min(axis=0), pts.max(axis=0)
 
     def _make_grid(self, radius: float | None = None) -> CellGrid:
@@ -336,7 +372,7 @@ class Engine:
         else:
             lower, upper = self._tank_box(self.kin, size, slack=0.05 * float(np.max(self.tank.upper - self.tank.lower)))
             if not self.tank.roof:
-                upper = upper + np.array([0.0, 0.5 * (self.tank.upper[1] - self.tank.lower[1])])
+                upper = upper + spray_room(self.tank)
         single = self.case.sph.neighbors == "all_pairs"
         if not single:
             check_grid(self.case, lower, upper, size / 2)
@@ -358,7 +394,7 @@ class Engine:
                 return False
         lower, upper = self._tank_box(k, self.support_radius())
         if not self.tank.roof:
-            upper = upper + np.array([0.0, 0.5 * (self.tank.upper[1] - self.tank.lower[1])])
+            upper = upper + spray_room(self.tank)
         rebuilt = not self.grid.covers(lower, upper)
         if rebuilt:
             self.grid = self._make_grid(radius=self.grid.size * self.grid.reach)
@@ -492,6 +528,8 @@ class Engine:
         (bodies, 3)."""
         s = self.particles
         pivot = self.pivot + self.kin.d  # the pivot where the pose puts it (a rotation leaves it)
+        if s.dim == 3:
+            return body_totals_3d(s.x, load, s.kind, s.body, 1 + len(self.case.baffle), pivot)
         return body_totals(s.x, load, s.kind, s.body, 1 + len(self.case.baffle), float(pivot[0]), float(pivot[1]))
 
 

@@ -9,8 +9,14 @@ then at
     x = P + d + R(θ)·(X − P)
     v = d' + θ'·ẑ × r,       a = d'' + θ''·ẑ × r − θ'²·r,       r = x − P − d
 
-The kernels here (:func:`place_rigid`, :func:`tank_frame_point`) are the 2D forms; a 3D pose
-adds its rotation matrix and its own kernels beside them.
+The kernels :func:`place_rigid` and :func:`tank_frame_point` are the 2D forms.  In 3D a pose
+rotates by θ about one axis ê of the tank frame (``Kinematics.axis``; the right-hand rule:
+a positive θ turns y towards z about x, z towards x about y, x towards y about z), so that
+R = R(ê, θ) (Rodrigues' formula), ω = θ'·ê and the angular acceleration θ''·ê, and
+
+    x = P + d + R·(X − P),   v = d' + ω × r,   a = d'' + θ''·ê × r + ω × (ω × r)
+
+(:func:`place_rigid_3d`).  With ê = ẑ and the x–y plane this is the 2D pose.
 """
 
 from __future__ import annotations
@@ -34,6 +40,7 @@ class Kinematics:
     theta: float = 0.0
     omega: float = 0.0
     alpha: float = 0.0
+    axis: int = 2  # 3D: the axis (0 x, 1 y, 2 z) the tank turns about; 2D: z
 
     @classmethod
     def rest(cls, dim: int = 2) -> "Kinematics":
@@ -43,14 +50,47 @@ class Kinematics:
     def dim(self) -> int:
         return int(self.d.shape[0])
 
+    @classmethod
+    def of_snapshot(cls, snap: dict) -> "Kinematics":
+        """The pose a snapshot's attributes record (``tank_offset``, ``tank_angle``, in 3D
+        ``tank_axis``; :meth:`sloshsph.io.SnapshotWriter.write`)."""
+        d = np.asarray(snap["tank_offset"], float)
+        return cls(d, np.zeros_like(d), np.zeros_like(d), float(snap["tank_angle"]),
+                   axis=int(snap.get("tank_axis", 2)))
+
     def rotation(self) -> np.ndarray:
         """R(θ), the (dim, dim) rotation from the tank frame to the laboratory's."""
         c, s = math.cos(self.theta), math.sin(self.theta)
-        return np.array([[c, -s], [s, c]])
+        if self.dim == 2:
+            return np.array([[c, -s], [s, c]])
+        return axis_rotation(self.axis, c, s)
+
+    def angular_velocity(self) -> np.ndarray:
+        """ω = θ'·ê (3D) [rad/s]."""
+        out = np.zeros(3)
+        out[self.axis] = self.omega
+        return out
+
+    def angular_acceleration(self) -> np.ndarray:
+        """θ''·ê (3D) [rad/s²]."""
+        out = np.zeros(3)
+        out[self.axis] = self.alpha
+        return out
+
+
+def axis_rotation(axis: int, c: float, s: float) -> np.ndarray:
+    """The rotation by the angle of cosine ``c`` and sine ``s`` about coordinate axis ``axis``
+    (right-handed: Rodrigues' formula with ê a unit axis)."""
+    r = np.eye(3)
+    a, b = (axis + 1) % 3, (axis + 2) % 3
+    r[a, a], r[a, b], r[b, a], r[b, b] = c, -s, s, c
+    return r
 
 
 def transform(points_tank: np.ndarray, k: Kinematics, pivot: np.ndarray) -> np.ndarray:
     """Tank-frame points (M, dim) → laboratory frame."""
+    if k.dim == 3:
+        return pivot + k.d + (points_tank - pivot) @ k.rotation().T
     c, s = math.cos(k.theta), math.sin(k.theta)
     rel = points_tank - pivot
     out = np.empty_like(points_tank, dtype=float)
@@ -61,6 +101,8 @@ def transform(points_tank: np.ndarray, k: Kinematics, pivot: np.ndarray) -> np.n
 
 def inverse_transform(points_lab: np.ndarray, k: Kinematics, pivot: np.ndarray) -> np.ndarray:
     """Laboratory-frame points (M, dim) → tank frame."""
+    if k.dim == 3:
+        return pivot + (points_lab - pivot - k.d) @ k.rotation()
     c, s = math.cos(k.theta), math.sin(k.theta)
     rel = points_lab - pivot - k.d
     out = np.empty_like(points_lab, dtype=float)
@@ -109,3 +151,46 @@ def place_rigid(x, v, wall_acc, x_tank, v_slide, kind, move_fluid, px, py, dx_, 
         if keep_acc:
             wall_acc[i, 0] = ax_ - alpha * ly - omega * omega * lx
             wall_acc[i, 1] = ay_ + alpha * lx - omega * omega * ly
+
+
+@njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
+def place_rigid_3d(x, v, wall_acc, x_tank, v_slide, kind, move_fluid, pivot, d, dv, da, rot, omega, alpha):
+    """The 3D :func:`place_rigid`: ``pivot``, ``d``, ``dv``, ``da``, ``omega`` (ω) and
+    ``alpha`` (dω/dt) are (3,) arrays in the laboratory frame, ``rot`` the (3, 3) rotation R;
+    x = P + d + R·(X − P), v = d' + ω × r (+ R·v_slide), a = d'' + α × r + ω × (ω × r)."""
+    slide = v_slide.shape[0] > 0
+    keep_acc = wall_acc.shape[0] > 0
+    for i in prange(x.shape[0]):
+        if kind[i] == FLUID and not move_fluid:
+            continue
+        rx = x_tank[i, 0] - pivot[0]
+        ry = x_tank[i, 1] - pivot[1]
+        rz = x_tank[i, 2] - pivot[2]
+        lx = rot[0, 0] * rx + rot[0, 1] * ry + rot[0, 2] * rz  # rotated arm, lab frame
+        ly = rot[1, 0] * rx + rot[1, 1] * ry + rot[1, 2] * rz
+        lz = rot[2, 0] * rx + rot[2, 1] * ry + rot[2, 2] * rz
+        x[i, 0] = pivot[0] + d[0] + lx
+        x[i, 1] = pivot[1] + d[1] + ly
+        x[i, 2] = pivot[2] + d[2] + lz
+        wx = omega[1] * lz - omega[2] * ly  # ω × r
+        wy = omega[2] * lx - omega[0] * lz
+        wz = omega[0] * ly - omega[1] * lx
+        ux = dv[0] + wx
+        uy = dv[1] + wy
+        uz = dv[2] + wz
+        if slide:
+            for a in range(3):
+                turned = rot[a, 0] * v_slide[i, 0] + rot[a, 1] * v_slide[i, 1] + rot[a, 2] * v_slide[i, 2]
+                if a == 0:
+                    ux += turned
+                elif a == 1:
+                    uy += turned
+                else:
+                    uz += turned
+        v[i, 0] = ux
+        v[i, 1] = uy
+        v[i, 2] = uz
+        if keep_acc:
+            wall_acc[i, 0] = da[0] + alpha[1] * lz - alpha[2] * ly + omega[1] * wz - omega[2] * wy
+            wall_acc[i, 1] = da[1] + alpha[2] * lx - alpha[0] * lz + omega[2] * wx - omega[0] * wz
+            wall_acc[i, 2] = da[2] + alpha[0] * ly - alpha[1] * lx + omega[0] * wy - omega[1] * wx

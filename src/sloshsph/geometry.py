@@ -18,6 +18,7 @@ from numba import njit, prange
 
 from .errors import GeometryError
 from .frames import tank_frame_point
+from .geometry3d import box_tank
 
 
 @dataclass
@@ -34,6 +35,8 @@ class Tank:
 
     vertices: np.ndarray
     roof: bool
+
+    dim = 2
 
     @property
     def lower(self) -> np.ndarray:
@@ -161,6 +164,7 @@ TANK_SHAPES = {
     "rectangle": lambda tank: rectangle_tank(tank.width, tank.height, tank.roof),
     "chamfered": chamfered_tank,
     "polygon": polygon_tank,
+    "box": box_tank,  # 3D (sloshsph.geometry3d)
 }
 
 

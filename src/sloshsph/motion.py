@@ -13,6 +13,10 @@ Sign convention (SPHERIC benchmark 10): x to the right, y up, θ positive counte
 a positive roll lowers the left wall.  Angles in the case file are in degrees, phases in
 degrees; amplitudes of translations in metres.
 
+In 3D (z up) the same laws move the tank along x (surge), y (sway) or z (heave), and turn it
+about one axis through the pivot: ``roll`` about x, ``pitch`` about y, ``yaw`` about z, each
+positive by the right-hand rule (:mod:`sloshsph.frames`; a positive pitch lowers the +x end).
+
 Registry (``[motion] type``): ``none``, ``sinusoid``, ``roll``, ``table`` and ``piecewise``
 (alias ``composite``: segments in time, each continuing from the state the previous one
 left, which describes the Bredmose et al. (2003) H10 stroke); ``structure``, the motion the
@@ -66,12 +70,18 @@ class Motion:
     coupled = False  # its state is integrated with the particles, driven by the liquid's loads
     max_step = math.inf  # the longest time step the motion allows [s]
 
+    dim = 2
+
     def at(self, t: float) -> Kinematics:
-        return Kinematics.rest()
+        return Kinematics.rest(self.dim)
 
     def sample(self, t: float) -> list[float]:
-        """``x, y [m], theta [deg], vx, vy [m/s], omega [deg/s]`` at time t (motion.csv)."""
+        """``x, y [m], theta [deg], vx, vy [m/s], omega [deg/s]`` at time t (motion.csv); in 3D
+        ``x, y, z, theta, vx, vy, vz, omega`` (θ about the motion's axis)."""
         k = self.at(t)
+        if k.dim == 3:
+            return [float(k.d[0]), float(k.d[1]), float(k.d[2]), math.degrees(k.theta), float(k.dv[0]),
+                    float(k.dv[1]), float(k.dv[2]), math.degrees(k.omega)]
         return [float(k.d[0]), float(k.d[1]), math.degrees(k.theta), float(k.dv[0]), float(k.dv[1]),
                 math.degrees(k.omega)]
 
@@ -88,35 +98,50 @@ class Motion:
 
 
 class NoMotion(Motion):
+    def __init__(self, dim: int = 2):
+        self.dim = dim
+
     @property
     def moves(self) -> bool:
         return False
 
 
-class Sinusoid(Motion):
-    """Sway (``direction = "x"``) or heave (``"y"``): ``A·r(t)·sin(2πt/T + φ)``."""
+AXES = {"x": 0, "y": 1, "z": 2}
 
-    def __init__(self, direction: str, amplitude: float, period: float, phase_deg: float, ramp: float):
-        self.axis = 0 if direction == "x" else 1
+
+class Sinusoid(Motion):
+    """Sway (``direction = "x"``) or heave (``"y"``) — in 3D surge, sway or heave along x, y,
+    z: ``A·r(t)·sin(2πt/T + φ)``."""
+
+    def __init__(self, direction: str, amplitude: float, period: float, phase_deg: float, ramp: float,
+                 dim: int = 2):
+        self.axis = AXES[direction]
+        if self.axis >= dim:
+            raise CaseError(f'motion.direction: "{direction}" is not an axis of a {dim}D case')
+        self.dim = dim
         self.amplitude, self.period = amplitude, period
         self.phase, self.ramp = math.radians(phase_deg), ramp
 
     def at(self, t: float) -> Kinematics:
-        k = Kinematics.rest()
+        k = Kinematics.rest(self.dim)
         k.d[self.axis], k.dv[self.axis], k.da[self.axis] = ramped_sine(
             t, self.amplitude, self.period, self.phase, self.ramp)
         return k
 
 
 class Roll(Motion):
-    """Roll ``θ0·r(t)·sin(2πt/T + φ)`` about ``pivot`` (tank frame)."""
+    """Roll ``θ0·r(t)·sin(2πt/T + φ)`` about ``pivot`` (tank frame); in 3D about the
+    coordinate axis ``axis`` (0 roll about x, 1 pitch about y, 2 yaw about z)."""
 
-    def __init__(self, amplitude_deg: float, period: float, phase_deg: float, ramp: float):
+    def __init__(self, amplitude_deg: float, period: float, phase_deg: float, ramp: float, dim: int = 2,
+                 axis: int = 2):
         self.amplitude = math.radians(amplitude_deg)
         self.period, self.phase, self.ramp = period, math.radians(phase_deg), ramp
+        self.dim, self.axis = dim, axis
 
     def at(self, t: float) -> Kinematics:
-        k = Kinematics.rest()
+        k = Kinematics.rest(self.dim)
+        k.axis = self.axis
         k.theta, k.omega, k.alpha = ramped_sine(t, self.amplitude, self.period, self.phase, self.ramp)
         return k
 
@@ -126,9 +151,19 @@ class Table(Motion):
     by cubic splines (C², so velocities and accelerations are continuous and consistent with
     the positions).  Outside the table's time span the last state is held."""
 
-    def __init__(self, times: np.ndarray, columns: dict[str, np.ndarray]):
+    def __init__(self, times: np.ndarray, columns: dict[str, np.ndarray], dim: int = 2):
         from scipy.interpolate import CubicSpline
 
+        self.dim = dim
+        angles = [name for name in ("roll", "pitch", "yaw") if name in columns]
+        if dim == 2 and (angles or "z" in columns):
+            raise CaseError("motion.columns: z, roll, pitch and yaw are columns of a 3D case's table; use theta in 2D")
+        if dim == 3 and "theta" in columns:
+            raise CaseError("motion.columns: in 3D name the angle column roll, pitch or yaw (the axis it turns about)")
+        if len(angles) > 1:
+            raise CaseError(f"motion.columns: {' and '.join(angles)}: a table turns the tank about one axis")
+        self.axis = {"roll": 0, "pitch": 1, "yaw": 2}[angles[0]] if angles else 2
+        self.angle = angles[0] if angles else "theta"
         self.t0, self.t1 = float(times[0]), float(times[-1])
         self.splines = {name: CubicSpline(times, values, bc_type="natural")
                         for name, values in columns.items()}
@@ -143,10 +178,13 @@ class Table(Motion):
         return float(spline(tt)), float(spline(tt, 1)), float(spline(tt, 2))
 
     def at(self, t: float) -> Kinematics:
-        k = Kinematics.rest()
+        k = Kinematics.rest(self.dim)
         k.d[0], k.dv[0], k.da[0] = self._eval("x", t)
         k.d[1], k.dv[1], k.da[1] = self._eval("y", t)
-        th = self._eval("theta", t)
+        if self.dim == 3:
+            k.d[2], k.dv[2], k.da[2] = self._eval("z", t)
+            k.axis = self.axis
+        th = self._eval(self.angle, t)
         k.theta, k.omega, k.alpha = (math.radians(v) for v in th)
         return k
 
@@ -156,8 +194,11 @@ class CriticallyDamped(Motion):
     x'' + 2λx' + λ²(x − X) = 0, from the state (x0, v0) it starts with:
     x(τ) = X + (x0 − X + (v0 + λ(x0 − X))τ)·e^(−λτ) — position and velocity continuous."""
 
-    def __init__(self, direction: str, target: float, rate: float):
-        self.axis = 0 if direction == "x" else 1
+    def __init__(self, direction: str, target: float, rate: float, dim: int = 2):
+        self.axis = AXES[direction]
+        if self.axis >= dim:
+            raise CaseError(f'motion.segments: direction "{direction}" is not an axis of a {dim}D case')
+        self.dim = dim
         self.target, self.rate = target, rate
         self.x0 = self.v0 = 0.0
 
@@ -169,7 +210,7 @@ class CriticallyDamped(Motion):
         a = self.x0 - big_x
         b = self.v0 + lam * a
         e = math.exp(-lam * tau)
-        k = Kinematics.rest()
+        k = Kinematics.rest(self.dim)
         k.d[self.axis] = big_x + (a + b * tau) * e
         k.dv[self.axis] = (b - lam * (a + b * tau)) * e
         k.da[self.axis] = (-2.0 * lam * b + lam * lam * (a + b * tau)) * e
@@ -183,6 +224,7 @@ class Piecewise(Motion):
 
     def __init__(self, segments: list[tuple[float, Motion]]):
         self.segments: list[tuple[float, float, Motion]] = []
+        self.dim = segments[0][1].dim if segments else 2
         start = 0.0
         for until, motion in segments:
             if isinstance(motion, CriticallyDamped) and self.segments:
@@ -245,17 +287,36 @@ def read_table(file: str, source_dir: str, names: list[str], delimiter, skip_row
     return times, columns
 
 
+def _dim(gravity) -> int:
+    """The case's dimension, read from its gravity vector (2 or 3 components)."""
+    return 2 if gravity is None else len(gravity)
+
+
 def _table(cfg, source_dir: str, gravity=None) -> Table:
-    return Table(*read_table(cfg.file, source_dir, cfg.columns, cfg.delimiter, cfg.skip_rows, "motion.file"))
+    return Table(*read_table(cfg.file, source_dir, cfg.columns, cfg.delimiter, cfg.skip_rows, "motion.file"),
+                 dim=_dim(gravity))
 
 
-def _segment(seg, index) -> Motion:
+ROTATIONS = {"roll": 0, "pitch": 1, "yaw": 2}  # 3D: the axis each rotation turns about
+
+
+def _rotation(kind: str, amplitude, period, phase, ramp, dim: int, key: str) -> Roll:
+    """A sinusoidal rotation: in 2D only ``roll`` (about z); in 3D roll, pitch or yaw."""
+    if dim == 2:
+        if kind != "roll":
+            raise CaseError(f'{key}: "{kind}" is a 3D rotation; a 2D tank rolls ("roll", about z)')
+        return Roll(amplitude, period, phase, ramp)
+    return Roll(amplitude, period, phase, ramp, dim=3, axis=ROTATIONS[kind])
+
+
+def _segment(seg, index, dim: int = 2) -> Motion:
     if seg.type == "sinusoid":
-        return Sinusoid(seg.direction, seg.amplitude, seg.period, seg.phase, seg.ramp)
-    if seg.type == "roll":
-        return Roll(seg.amplitude, seg.period, seg.phase, seg.ramp)
+        return Sinusoid(seg.direction, seg.amplitude, seg.period, seg.phase, seg.ramp, dim)
+    if seg.type in ROTATIONS:
+        return _rotation(seg.type, seg.amplitude, seg.period, seg.phase, seg.ramp, dim,
+                         f"motion.segments.{index}.type")
     if seg.type == "critically_damped":
-        return CriticallyDamped(seg.direction, seg.target, seg.rate)
+        return CriticallyDamped(seg.direction, seg.target, seg.rate, dim)
     raise CaseError(f"motion.segments.{index}.type: unknown segment type {seg.type!r}")
 
 
@@ -268,15 +329,20 @@ def _piecewise(cfg, source_dir: str, gravity=None) -> Piecewise:
         if seg.until <= last:
             raise CaseError(f"motion.segments.{index}.until: segments must end in increasing time order")
         last = seg.until
-        parts.append((seg.until, _segment(seg, index)))
+        parts.append((seg.until, _segment(seg, index, _dim(gravity))))
     return Piecewise(parts)
 
 
 MOTIONS = {
-    "none": lambda cfg, source_dir, gravity: NoMotion(),
+    "none": lambda cfg, source_dir, gravity: NoMotion(_dim(gravity)),
     "sinusoid": lambda cfg, source_dir, gravity: Sinusoid(cfg.direction, cfg.amplitude, cfg.period, cfg.phase,
-                                                          cfg.ramp),
-    "roll": lambda cfg, source_dir, gravity: Roll(cfg.amplitude, cfg.period, cfg.phase, cfg.ramp),
+                                                          cfg.ramp, _dim(gravity)),
+    "roll": lambda cfg, source_dir, gravity: _rotation("roll", cfg.amplitude, cfg.period, cfg.phase, cfg.ramp,
+                                                       _dim(gravity), "motion.type"),
+    "pitch": lambda cfg, source_dir, gravity: _rotation("pitch", cfg.amplitude, cfg.period, cfg.phase, cfg.ramp,
+                                                        _dim(gravity), "motion.type"),
+    "yaw": lambda cfg, source_dir, gravity: _rotation("yaw", cfg.amplitude, cfg.period, cfg.phase, cfg.ramp,
+                                                      _dim(gravity), "motion.type"),
     "table": _table,
     "piecewise": _piecewise,
     "composite": _piecewise,

@@ -72,8 +72,7 @@ def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray,
                         cmap=cmap, vmin=vmin, vmax=vmax, linewidths=0)
         closed = np.vstack([outline, outline[:1]])
         if "tank_offset" in snap:
-            kin = Kinematics(np.asarray(snap["tank_offset"]), np.zeros(2), np.zeros(2),
-                             float(snap["tank_angle"]))
+            kin = Kinematics.of_snapshot(snap)
             closed = transform(closed, kin, np.asarray(snap["pivot"]))
         ax.plot(closed[:, 0], closed[:, 1], color="k", lw=0.6)
         ax.set_aspect("equal")
@@ -85,6 +84,69 @@ def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray,
     fig.suptitle(f"{case.case.name}: particles coloured by {label.split(' [')[0]} ({case.sph.boundary} walls)",
                  fontsize=11)
     fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def plot_snapshots_3d(path: Path, snapshots: list[dict], case, outline=None, count: int = 3,
+                      field: str = "pressure") -> None:
+    """The 3D :func:`plot_snapshots`: up to ``count`` snapshots as the mid-plane slice (the
+    fluid particles within one spacing of the tank's y = B/2 plane, seen along y, with the
+    tank's x–z section where the tank is), and a 3D view of the last snapshot's fluid (at most
+    20 000 particles drawn, evenly picked)."""
+    if not snapshots:
+        return
+    picks = np.unique(np.linspace(0, len(snapshots) - 1, min(count, len(snapshots))).round().astype(int))
+    if field == "speed":
+        vmin, vmax, cmap, label = 0.0, speed_scale(case), "viridis", "speed |v| [m/s]"
+    else:
+        (vmin, vmax), cmap, label = pressure_scale(case), "jet", "pressure [Pa]"
+    length, breadth, height = case.derived.tank.upper
+    dx = case.particles.dx
+    section = np.array([[0.0, 0.5 * breadth, 0.0], [length, 0.5 * breadth, 0.0], [length, 0.5 * breadth, height],
+                        [0.0, 0.5 * breadth, height], [0.0, 0.5 * breadth, 0.0]])
+    panels = len(picks) + 1
+    aspect = length / height
+    panel_w = 3.4 * max(min(aspect, 2.5), 0.7)
+    fig = plt.figure(figsize=(panel_w * panels + 1.4, 3.6), constrained_layout=True)
+    size = float(np.clip(8.0e3 * dx ** 2 / (length * height) * panel_w, 0.5, 30.0))
+
+    def values_of(snap, mask):
+        return np.linalg.norm(snap["v"][mask], axis=1) if field == "speed" else snap["p"][mask]
+
+    sc = None
+    for n, k in enumerate(picks):
+        snap = snapshots[k]
+        ax = fig.add_subplot(1, panels, n + 1)
+        closed = section
+        kin = None
+        if "tank_offset" in snap:
+            kin = Kinematics.of_snapshot(snap)
+            closed = transform(section, kin, np.asarray(snap["pivot"]))
+        mid = np.asarray(closed[:4, 1]).mean()
+        fluid = (snap["kind"] == 0) & (np.abs(snap["x"][:, 1] - mid) < dx)
+        sc = ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 2], s=size, c=values_of(snap, fluid), cmap=cmap,
+                        vmin=vmin, vmax=vmax, linewidths=0)
+        ax.plot(closed[:, 0], closed[:, 2], color="k", lw=0.6)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {snap['time']:.3f} s, slice y = {mid:.3g} m", fontsize=9)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("z [m]")
+    snap = snapshots[picks[-1]]
+    ax = fig.add_subplot(1, panels, panels, projection="3d")
+    fluid = np.nonzero(snap["kind"] == 0)[0]
+    fluid = fluid[::max(1, len(fluid) // 20000)]
+    ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 1], snap["x"][fluid, 2], s=1.0, c=values_of(snap, fluid),
+               cmap=cmap, vmin=vmin, vmax=vmax, linewidths=0)
+    ax.set_box_aspect((length, breadth, height))
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    ax.set_title(f"t = {snap['time']:.3f} s (3D view)", fontsize=9)
+    if sc is not None:
+        fig.colorbar(sc, ax=fig.axes, label=label, shrink=0.8)
+    fig.suptitle(f"{case.case.name}: fluid coloured by {label.split(' [')[0]} ({case.sph.boundary} walls)",
+                 fontsize=11)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
@@ -397,12 +459,13 @@ def write_run_plots(out: Path, case, probe_data: dict, events: dict | None = Non
     """particles.png (by pressure), velocity.png (by speed), probes.png (histories, impacts
     marked, reference data where the case has them), motion.png (the tank's motion, when it
     moves); the paths written."""
-    outline = case.derived.tank.vertices
     written = []
     if (out / "snapshots.h5").exists():
         snapshots = read_snapshots(out / "snapshots.h5")
-        plot_snapshots(out / "particles.png", snapshots, case, outline)
-        plot_snapshots(out / "velocity.png", snapshots, case, outline, field="speed")
+        draw = plot_snapshots if case.derived.dim == 2 else plot_snapshots_3d
+        outline = case.derived.tank.vertices if case.derived.dim == 2 else None
+        draw(out / "particles.png", snapshots, case, outline)
+        draw(out / "velocity.png", snapshots, case, outline, field="speed")
         written += [out / "particles.png", out / "velocity.png"]
     if case.probe:
         plot_probes(out / "probes.png", probe_data, case, probe_references(case), events)

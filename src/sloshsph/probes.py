@@ -106,6 +106,26 @@ def fluid_front(x, kind, moves, px, py, dx, dy, theta):
     return front
 
 
+FACE_POINTS = 5  # sampling points per transducer face
+
+
+def face_points(centre: np.ndarray, normal: np.ndarray, diameter: float) -> list[np.ndarray]:
+    """The :data:`FACE_POINTS` sampling points of a transducer face of ``diameter`` centred at
+    ``centre`` with the wall's inward ``normal`` (all at the centre for a point sensor).  2D:
+    evenly across the face's width.  3D: the centre and four points on the two in-plane axes
+    at radius R·sqrt(5/8) (R = d/2), whose mean is the disc's mean of every polynomial of
+    degree 3 (the disc's second moment R²/4 matched: 2ρ²/5 = R²/4)."""
+    if len(centre) == 2:
+        tangent = np.array([normal[1], -normal[0]])
+        return [centre + u * tangent for u in np.linspace(-0.5, 0.5, FACE_POINTS) * diameter]
+    helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    t1 = np.cross(normal, helper)
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(normal, t1)
+    rho = 0.5 * diameter * math.sqrt(5.0 / 8.0)
+    return [centre, centre + rho * t1, centre - rho * t1, centre + rho * t2, centre - rho * t2]
+
+
 class ProbeSet:
     """All probes of a case; :meth:`sample` returns one row of values."""
 
@@ -116,19 +136,18 @@ class ProbeSet:
         self.kinds = [probe.type for probe in case.probe]
         h = case.derived.h
         points = []
-        self.face_points = 5
+        self.face_points = FACE_POINTS
         for probe in case.probe:
             if probe.type == "pressure":
                 offset = h if probe.offset == "auto" else float(probe.offset)
                 point = np.asarray(probe.position, float)
                 normal = engine.tank.inward_normal(point)
-                tangent = np.array([normal[1], -normal[0]])
                 centre = point + offset * normal
-                # 5 points across the sensor face (all at the centre for a point sensor)
-                for u in np.linspace(-0.5, 0.5, self.face_points) * probe.diameter:
-                    points.append(centre + u * tangent)
-        self.pressure_points_tank = np.asarray(points, float).reshape(-1, 2)
+                points.extend(face_points(centre, normal, probe.diameter))
+        self.dim = engine.params.dim
+        self.pressure_points_tank = np.asarray(points, float).reshape(-1, self.dim)
         self.elevation_x = [float(p.x) for p in case.probe if p.type == "elevation"]
+        self.elevation_y = [float(p.y or 0.0) for p in case.probe if p.type == "elevation"]
         self._pressure = np.zeros(len(points))
         self._face = np.zeros(len(points) // self.face_points)
         self.step = 0.25 * case.particles.dx
@@ -185,29 +204,35 @@ class ProbeSet:
                 k_pressure += 1
             elif kind == "front":
                 if front is None:
-                    front = float(fluid_front(s.x, s.kind, *e.frame()))
+                    if self.dim == 3:
+                        fluid = s.x[s.kind == FLUID]
+                        front = float(e.to_tank_frame(fluid)[:, 0].max()) if len(fluid) else -np.inf
+                    else:
+                        front = float(fluid_front(s.x, s.kind, *e.frame()))
                 values.append(front)
             else:
-                gauge_x = self.elevation_x[k_elev]
+                plan = [self.elevation_x[k_elev]] + ([self.elevation_y[k_elev]] if self.dim == 3 else [])
                 k_elev += 1
-                lower, upper = e.tank.lower[1], e.tank.upper[1]
-                bottom = tuple(float(v) for v in e.to_lab_frame(np.array([[gauge_x, lower]]))[0])
-                top = tuple(float(v) for v in e.to_lab_frame(np.array([[gauge_x, upper]]))[0])
+                lower, upper = e.tank.lower[-1], e.tank.upper[-1]
+                bottom = tuple(float(v) for v in e.to_lab_frame(np.array([[*plan, lower]]))[0])
+                top = tuple(float(v) for v in e.to_lab_frame(np.array([[*plan, upper]]))[0])
                 values.append(lower + float(surface_height(bottom, top, self.step, self.gauge_start, *args)))
         return values
 
 
 class ForceSet:
     """Force (Fx, Fy) [N/m] and moment Mz [N·m/m] about the motion pivot of the fluid on the
-    tank (body 0) and on each baffle (bodies 1 …), per metre of tank depth (2D)."""
+    tank (body 0) and on each baffle (bodies 1 …), per metre of tank depth (2D); in 3D the
+    force (Fx, Fy, Fz) [N] and moment (Mx, My, Mz) [N·m]."""
 
     def __init__(self, engine):
         self.engine = engine
         self.count = 1 + len(engine.case.baffle)
         self.names = []
+        parts = ("fx", "fy", "mz") if engine.params.dim == 2 else ("fx", "fy", "fz", "mx", "my", "mz")
         for body in range(self.count):
             label = "tank" if body == 0 else f"baffle{body - 1}"
-            self.names += [f"{label}_fx", f"{label}_fy", f"{label}_mz"]
+            self.names += [f"{label}_{part}" for part in parts]
         self._force = np.zeros((engine.particles.n, engine.particles.dim))
 
     def sample(self) -> list[float]:

@@ -23,13 +23,12 @@ from . import config
 from .boundaries import BOUNDARIES, WallPlacement, WallScales, WallTreatment
 from .errors import CaseError, GeometryError
 from .geometry import Tank, baffle_polygon, build_tank, fill_boxes, wall_particles
+from .geometry3d import box_wall_particles, fill_boxes_3d
 from .kernels import KERNELS, Kernel
 from .frames import transform
 from .motion import Motion, Table, build_motion
 from .physics.eos import tait_b
 from .physics.rates import DIFFUSION
-
-DIM = 2  # the dimension of every case so far (the tank outlines are polygons)
 
 
 @dataclass(frozen=True)
@@ -49,7 +48,8 @@ class Parameters:
     pressure_rule : the walls' pressure: "zero", "extrapolated" or "state"
     nu : the laminar term's kinematic viscosity [m²/s] (0 when the term is off)
     diffusion, delta : the δ-SPH variant (physics.rates.DIFFUSION) and δ
-    tank : the tank outline;  fill_boxes : the fluid blocks (x0, x1, y0, y1) in the tank frame [m]
+    tank : the tank outline (a :class:`~sloshsph.geometry3d.BoxTank` in 3D);  fill_boxes : the fluid
+        blocks (x0, x1, y0, y1) in the tank frame [m] (3D: (x0, x1, y0, y1, z0, z1))
     max_fluid_height : H, the highest fluid column top above the bottom [m]
     pivot : the motion's pivot in the tank frame [m]
     stable_dt : the largest fixed Δt accepted [s]: min(0.4·h/c0, 0.4·sqrt(h/g), 0.125·h²/ν)
@@ -85,21 +85,25 @@ class Parameters:
     loads_from: float
 
 
-def gravity_vector(fluid) -> tuple[float, float]:
-    """The ``fluid.gravity`` option as a vector [m/s²]: a magnitude points along −y."""
+def gravity_vector(fluid, dim: int = 2) -> tuple[float, ...]:
+    """The ``fluid.gravity`` option as a vector [m/s²]: a magnitude points down, along the
+    last axis (−y in 2D, −z in 3D)."""
     if isinstance(fluid.gravity, list):
-        return float(fluid.gravity[0]), float(fluid.gravity[1])
-    return 0.0, -float(fluid.gravity)
+        if len(fluid.gravity) != dim:
+            raise CaseError(f"fluid.gravity: a {dim}D case needs {dim} components, not {len(fluid.gravity)}")
+        return tuple(float(v) for v in fluid.gravity)
+    return (0.0,) * (dim - 1) + (-float(fluid.gravity),)
 
 
 def derive(case: config.Case) -> Parameters:
     """The :class:`Parameters` of a case (a :class:`~sloshsph.errors.CaseError` where they
     cannot be derived, e.g. no sound speed without gravity or lid motion)."""
     tank = build_tank(case.tank)
-    boxes = tuple(fill_boxes(tank, case.fill))
-    height = max((box[3] for box in boxes), default=0.0)
-    gravity = gravity_vector(case.fluid)
-    g = math.hypot(*gravity)
+    dim = tank.dim
+    boxes = tuple(fill_boxes(tank, case.fill) if dim == 2 else fill_boxes_3d(tank, case.fill))
+    height = max((box[-1] for box in boxes), default=0.0)
+    gravity = gravity_vector(case.fluid, dim)
+    g = math.sqrt(sum(v * v for v in gravity))
     rho0, gamma = case.fluid.density, case.fluid.gamma
     if case.fluid.sound_speed != "auto":
         c0 = float(case.fluid.sound_speed)
@@ -115,8 +119,10 @@ def derive(case: config.Case) -> Parameters:
     law = treatment.law(WallScales(dx, c0, case.fluid.viscosity), walls, case.sph)
     pivot = case.motion.pivot
     if pivot == "auto":
-        mid = 0.5 * (tank.lower[0] + tank.upper[0])
-        pivot = [mid, tank.floor_at(mid)]
+        mid = 0.5 * (tank.lower + tank.upper)
+        pivot = [*mid[:-1], tank.floor_at(*mid[:-1])]
+    if len(pivot) != dim:
+        raise CaseError(f"motion.pivot: a {dim}D case needs a pivot of {dim} coordinates")
     h_min = min(h, walls.h)
     stable = 0.4 * h_min / c0
     if g > 0:
@@ -132,15 +138,15 @@ def derive(case: config.Case) -> Parameters:
     if case.output.loads_from != "auto":
         loads_from = float(case.output.loads_from)
     else:
-        width = max((min(x1, tank.upper[0]) - max(x0, tank.lower[0]) for x0, x1, _, _ in boxes), default=0.0)
-        loads_from = max(2.0 * width, 4.0 * (height - float(tank.lower[1]))) / c0
-    return Parameters(dim=DIM, rho0=rho0, gamma=gamma, sound_speed=c0, tait_b=tait_b(rho0, c0, gamma),
+        width = max((min(box[1], tank.upper[0]) - max(box[0], tank.lower[0]) for box in boxes), default=0.0)
+        loads_from = max(2.0 * width, 4.0 * (height - float(tank.lower[-1]))) / c0
+    return Parameters(dim=dim, rho0=rho0, gamma=gamma, sound_speed=c0, tait_b=tait_b(rho0, c0, gamma),
                       gravity=gravity, g=g, dx=dx, h=h, kernel=KERNELS[case.sph.kernel], treatment=treatment,
                       walls=walls, law=law, pressure_rule=treatment.pressure_rule(case.sph),
                       nu=case.fluid.viscosity if case.sph.laminar_viscosity else 0.0,
                       diffusion=DIFFUSION[case.sph.density_diffusion.type], delta=case.sph.density_diffusion.delta,
                       tank=tank, fill_boxes=boxes, max_fluid_height=height,
-                      pivot=(float(pivot[0]), float(pivot[1])), stable_dt=stable, impact_threshold=threshold,
+                      pivot=tuple(float(v) for v in pivot), stable_dt=stable, impact_threshold=threshold,
                       loads_from=float(loads_from))
 
 
@@ -190,6 +196,23 @@ def check_geometry(case: Case) -> None:
         tank = build_tank(case.tank)
     except GeometryError as err:
         raise CaseError(str(err)) from None
+    if tank.dim == 3:
+        check_geometry_3d(case, tank)
+        check_time_and_motion(case)
+        return
+    if case.tank.breadth is not None:
+        raise CaseError(f'tank.breadth: only a 3D tank (shape = "box") has a breadth; a {case.tank.shape!r} '
+                        "tank is 2D")
+    for index, block in enumerate(case.fill):
+        if block.wave_mode < 1:
+            raise CaseError(f"fill.{index}.wave_mode: a 2D wave's mode is 1 or more")
+        if block.z is not None:
+            raise CaseError(f'fill.{index}.z: a 2D tank\'s blocks are x = [x0, x1], y = [y0, y1] (y up); z is 3D')
+    for index, probe in enumerate(case.probe):
+        if probe.position is not None and len(probe.position) != 2:
+            raise CaseError(f"probe.{index}.position: a 2D case's probe is at [x, y]")
+        if probe.y is not None:
+            raise CaseError(f"probe.{index}.y: a 2D elevation gauge has x only")
     (lx, ly), (ux, uy) = tank.lower, tank.upper
     dx = case.particles.dx
     if dx >= min(ux - lx, uy - ly):
@@ -226,6 +249,76 @@ def check_geometry(case: Case) -> None:
             raise CaseError(f"baffle.{index}.{err}") from None
         if not np.all(tank.contains(polygon, margin=-1e-6)):
             raise CaseError(f"baffle.{index}: the baffle reaches outside the tank")
+    check_time_and_motion(case)
+
+
+def check_geometry_3d(case: Case, tank) -> None:
+    """:func:`check_geometry` of a 3D (box) tank: the size, the fill blocks, the probes, and
+    what 3D does not have yet (baffles, a sliding lid, a coupled structure) refused by name."""
+    size = tank.upper - tank.lower
+    dx = case.particles.dx
+    if dx >= float(np.min(size)):
+        raise CaseError(f"particles.dx: {dx} m is not smaller than the tank ({size[0]:g} × {size[1]:g} × "
+                        f"{size[2]:g} m)")
+    if not case.fill:
+        raise CaseError("fill: the case has no fluid; add a [[fill]] block")
+    if case.baffle:
+        raise CaseError("baffle: baffles are 2D only for now; a 3D box tank has none")
+    if case.tank.lid_velocity:
+        raise CaseError("tank.lid_velocity: a sliding lid is 2D only")
+    if case.motion.type == "structure":
+        raise CaseError('motion.type: "structure" (a coupled structure) is 2D only for now')
+    if case.sph.shifting.type != "none":
+        raise CaseError("sph.shifting.type: particle shifting is 2D only for now")
+    if case.sph.density_diffusion.type == "antuono":
+        raise CaseError('sph.density_diffusion.type: "antuono" (renormalised gradient) is 2D only for now; '
+                        'use "fourtakas" or "molteni"')
+    if case.sph.kernel_gradient_correction != "none":
+        raise CaseError("sph.kernel_gradient_correction: the kernel-gradient correction is 2D only for now")
+    for index, block in enumerate(case.fill):
+        if block.depth is None and block.z is None:
+            raise CaseError(f"fill.{index}: a 3D block needs x = [x0, x1], y = [y0, y1] and z = [z0, z1] (z up)")
+        if block.wave_amplitude and block.wave_start != "velocity":
+            raise CaseError(f'fill.{index}.wave_start: a 3D initial wave starts flat with its velocity field '
+                            '(wave_start = "velocity")')
+        if block.wave_amplitude and block.wave_mode + block.wave_mode_y == 0:
+            raise CaseError(f"fill.{index}.wave_mode: mode (0, 0) is no wave; give wave_mode or wave_mode_y > 0")
+    try:
+        params = case.derived
+    except GeometryError as err:
+        raise CaseError(str(err)) from None
+    eps = 1e-9 * max(1.0, float(np.max(size)))
+    for index, box in enumerate(params.fill_boxes):
+        lo, hi = np.array(box[0::2]), np.array(box[1::2])
+        name = "depth" if case.fill[index].depth is not None else "z"
+        if tank.roof and hi[2] > size[2] + eps:
+            raise CaseError(f"fill.{index}.{name}: the fluid reaches z = {hi[2]:g} m, above the roof ({size[2]:g} m)")
+        if np.any(lo < -eps) or np.any(hi[:2] > size[:2] + eps):
+            raise CaseError(f"fill.{index}: block x=[{lo[0]:g}, {hi[0]:g}] y=[{lo[1]:g}, {hi[1]:g}] z=[{lo[2]:g}, "
+                            f"{hi[2]:g}] lies outside the tank (0..{size[0]:g}, 0..{size[1]:g}, 0..{size[2]:g} m)")
+        if np.any(hi - lo < dx):
+            raise CaseError(f"fill.{index}: block is thinner than one particle spacing dx = {dx} m")
+    for index, probe in enumerate(case.probe):
+        if probe.position is not None:
+            if len(probe.position) != 3:
+                raise CaseError(f"probe.{index}.position: a 3D case's probe is at [x, y, z]")
+            if not tank.contains(np.array([probe.position], float), margin=-1e-6)[0]:
+                raise CaseError(f"probe.{index}.position: {probe.position} lies outside the tank "
+                                f"(0..{size[0]:g}, 0..{size[1]:g}, 0..{size[2]:g} m)")
+        if probe.type == "elevation":
+            if probe.y is None:
+                raise CaseError(f"probe.{index}: a 3D elevation gauge needs x and y")
+            if not (0.0 <= probe.x <= size[0] and 0.0 <= probe.y <= size[1]):
+                raise CaseError(f"probe.{index}: the gauge at (x, y) = ({probe.x:g}, {probe.y:g}) m lies outside "
+                                f"the tank (0..{size[0]:g}, 0..{size[1]:g} m)")
+    names = [p.name for p in case.probe]
+    if len(set(names)) != len(names):
+        raise CaseError("probe: probe names must be unique")
+
+
+def check_time_and_motion(case: Case) -> None:
+    """Reject a fixed Δt above the stable one, and a motion whose table or segments are bad."""
+    params = case.derived
     if case.time.dt != "auto" and case.time.dt > params.stable_dt:
         raise CaseError(f"time.dt: {case.time.dt:g} s is above the stability limit {params.stable_dt:.3g} s "
                         "(CFL 0.4·h/c0, force and viscous limits); use a smaller dt or \"auto\"")
@@ -248,7 +341,7 @@ def sweep_box(case: Case, motion: Motion, margin: float) -> tuple[np.ndarray, np
     lower = tank.lower - margin
     upper = tank.upper + margin
     if motion.moves:
-        corners = np.array([[lower[0], lower[1]], [upper[0], lower[1]], [upper[0], upper[1]], [lower[0], upper[1]]])
+        corners = box_corners(lower, upper)
         pivot = np.asarray(case.derived.pivot, float)
         lo, hi = lower.copy(), upper.copy()
         for t in np.arange(0.0, case.time.end + 0.005, 0.005):
@@ -257,8 +350,23 @@ def sweep_box(case: Case, motion: Motion, margin: float) -> tuple[np.ndarray, np
             hi = np.maximum(hi, pts.max(axis=0))
         lower, upper = lo, hi
     if not tank.roof:
-        upper = upper + np.array([0.0, 0.5 * (tank.upper[1] - tank.lower[1])])
+        upper = upper + spray_room(tank)
     return lower, upper
+
+
+def box_corners(lower, upper) -> np.ndarray:
+    """The 2^dim corners of the box ``lower``–``upper``."""
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    return np.array([[(upper if (k >> a) & 1 else lower)[a] for a in range(len(lower))]
+                     for k in range(2 ** len(lower))])
+
+
+def spray_room(tank) -> np.ndarray:
+    """What the box of an open tank adds above it for spray: half the tank's height, along the
+    vertical (the last axis)."""
+    room = np.zeros(tank.dim)
+    room[-1] = 0.5 * (tank.upper[-1] - tank.lower[-1])
+    return room
 
 
 def grid_margin(case: Case, radius: float) -> float:
@@ -296,6 +404,7 @@ def check_grid(case: Case, lower, upper, size: float) -> float:
 # the speed the estimates assume: benchmark-dam-break ran at 7.8·10⁶ particle-steps/s on the
 # project's 2 cores (benchmarks/RESULTS.md), ~3.9·10⁶ per thread
 RATE_PER_THREAD = 3.9e6
+RATE_PER_THREAD_3D = 5.0e5  # 3D: ~20× the neighbours of 2D; benchmark-dam-break-3d (benchmarks/RESULTS.md)
 # memory: ~160 MiB of Python, NumPy and Numba, ~190 B per particle above it at 10⁶ particles
 # (benchmarks/RESULTS.md: 347 B/p in all; python -m benchmarks.measure --floor), 4 B per cell
 BASE_MEMORY = 160 * 2 ** 20
@@ -391,6 +500,8 @@ def estimate(case: Case, threads: int) -> Estimate:
     d = case.derived
     tank = d.tank
     dx = case.particles.dx
+    if d.dim == 3:
+        return _estimate_3d(case, threads)
     fluid_area = sum(_area(_clip(tank.vertices, box)) for box in d.fill_boxes)
     baffles = [baffle_polygon(b, tank) for b in case.baffle]
     fluid_area = max(fluid_area - sum(_area(p) for p in baffles), 0.0)
@@ -411,6 +522,33 @@ def estimate(case: Case, threads: int) -> Estimate:
     steps = case.time.end / dt
     memory = BASE_MEMORY + BYTES_PER_PARTICLE * n + BYTES_PER_CELL * cells
     seconds = n * steps / (RATE_PER_THREAD * max(1, threads))
+    return Estimate(int(round(fluid)), int(round(walls)), int(cells), float(memory), int(math.ceil(steps)),
+                    float(seconds))
+
+
+def _estimate_3d(case: Case, threads: int) -> Estimate:
+    """:func:`estimate` of a 3D box tank: the fill blocks' volume inside the tank over dx³, the
+    wall shell laid out and counted, the same steps, at the 3D rate per thread."""
+    d = case.derived
+    dx = case.particles.dx
+    size = d.tank.upper
+    volume = 0.0
+    for box in d.fill_boxes:
+        extent = [max(0.0, min(box[2 * a + 1], size[a]) - max(box[2 * a], 0.0)) for a in range(3)]
+        volume += extent[0] * extent[1] * extent[2]
+    walls = len(box_wall_particles(d.tank, d.walls.spacing, d.walls.layers, d.walls.first_offset))
+    fluid = volume / dx ** 3
+    radius = d.kernel.support * max(d.h, d.walls.h)
+    lower, upper = sweep_box(case, build_motion(case), grid_margin(case, radius))
+    cells = check_grid(case, lower, upper, radius / 2)
+    n = fluid + walls
+    h_min = min(d.h, d.walls.h)
+    dt = float(case.time.dt) if case.time.dt != "auto" else case.time.cfl * h_min / d.sound_speed
+    if case.time.dt == "auto" and d.nu > 0.0:
+        dt = min(dt, 0.125 * h_min * h_min / d.nu)
+    steps = case.time.end / dt
+    memory = BASE_MEMORY + BYTES_PER_PARTICLE * n + BYTES_PER_CELL * cells
+    seconds = n * steps / (RATE_PER_THREAD_3D * max(1, threads))
     return Estimate(int(round(fluid)), int(round(walls)), int(cells), float(memory), int(math.ceil(steps)),
                     float(seconds))
 

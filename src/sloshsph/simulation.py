@@ -39,6 +39,12 @@ from .state import FLUID, Particles
 
 
 MOTION_COLUMNS = ("x", "y", "theta", "vx", "vy", "omega")  # motion.csv: m, m, deg, m/s, m/s, deg/s
+MOTION_COLUMNS_3D = ("x", "y", "z", "theta", "vx", "vy", "vz", "omega")  # 3D: θ about the motion's axis
+
+
+def motion_columns(dim: int) -> tuple[str, ...]:
+    """The columns of motion.csv in ``dim`` dimensions."""
+    return MOTION_COLUMNS if dim == 2 else MOTION_COLUMNS_3D
 
 
 class LeakCounter:
@@ -51,20 +57,32 @@ class LeakCounter:
 
     def __init__(self, engine: Engine):
         self.engine = engine
-        self.rim = float(engine.tank.upper[1]) if not engine.tank.roof else np.inf
+        self.rim = float(engine.tank.upper[-1]) if not engine.tank.roof else np.inf
         self.spilled = np.zeros(engine.particles.n, bool)  # indexed by original particle id
 
     def update(self) -> None:
         e = self.engine
-        if np.isfinite(self.rim):
-            mark_above(e.particles.x, e.particles.kind, e.particles.pid, self.rim, *e.frame(), self.spilled)
+        if not np.isfinite(self.rim):
+            return
+        s = e.particles
+        if s.dim == 3:  # 3D: the fluid's tank-frame heights, with NumPy
+            fluid = np.nonzero(s.kind == FLUID)[0]
+            above = fluid[e.to_tank_frame(s.x[fluid])[:, 2] > self.rim]
+            self.spilled[s.pid[above]] = True
+            return
+        mark_above(s.x, s.kind, s.pid, self.rim, *e.frame(), self.spilled)
 
     def _outside(self) -> tuple[np.ndarray, np.ndarray]:
         """(indices of fluid particles outside the tank grown by the first wall layer, whether
         each was seen above the rim)."""
         e = self.engine
         s = e.particles
-        mask = e.tank.fluid_outside(s.x, s.kind, e.params.walls.first_offset, e.frame())
+        grow = e.params.walls.first_offset
+        if s.dim == 3:
+            fluid = np.nonzero(s.kind == FLUID)[0]
+            outside = fluid[~e.tank.contains(e.to_tank_frame(s.x[fluid]), margin=-grow)]
+            return outside, self.spilled[s.pid[outside]]
+        mask = e.tank.fluid_outside(s.x, s.kind, grow, e.frame())
         outside = np.nonzero(mask)[0]
         return outside, self.spilled[s.pid[outside]]
 
@@ -263,7 +281,8 @@ def checkpoint_arrays(parts: Parts, loop: Loop) -> dict[str, np.ndarray]:
     if parts.forces is not None:
         arrays["forces.rows"] = np.asarray(loop.force_rows, float).reshape(len(loop.force_rows),
                                                                             len(parts.forces.names))
-    arrays["motion.rows"] = np.asarray(loop.motion_rows, float).reshape(len(loop.motion_rows), len(MOTION_COLUMNS))
+    columns = motion_columns(engine.params.dim)
+    arrays["motion.rows"] = np.asarray(loop.motion_rows, float).reshape(len(loop.motion_rows), len(columns))
     arrays["probes.reading"] = parts.probes.reading
     arrays.update({f"motion.{name}": a for name, a in engine.motion.state().items()})
     return arrays

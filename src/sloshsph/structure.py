@@ -346,4 +346,19 @@ def body_totals(x, load, kind, body, bodies, px, py):
     return out
 
 
+def body_totals_3d(x, load, kind, body, bodies, pivot):
+    """The 3D :func:`body_totals`: per body the force (Fx, Fy, Fz) [N] and the moment
+    (Mx, My, Mz) = Σ (x_i − P) × F_i [N·m] about ``pivot`` (3,), shape (bodies, 6)."""
+    wall = kind != FLUID
+    out = np.zeros((bodies, 6))
+    arm = x[wall] - np.asarray(pivot, float)
+    force = load[wall]
+    moment = np.cross(arm, force)
+    for b in range(bodies):
+        mine = body[wall] == b
+        out[b, :3] = force[mine].sum(axis=0)
+        out[b, 3:] = moment[mine].sum(axis=0)
+    return out
+
+
 MOTIONS["structure"] = _build

@@ -15,7 +15,7 @@ import numpy as np
 from . import __version__
 from .analytic import damping_ratio
 from .probes import impacts
-from .simulation import MOTION_COLUMNS
+from .simulation import motion_columns
 
 
 def versions() -> dict[str, str]:
@@ -48,9 +48,10 @@ def force_series(sim) -> dict[str, np.ndarray]:
 def motion_series(sim) -> dict[str, np.ndarray]:
     """The tank's motion at the probe times: ``time`` [s], ``x``, ``y`` [m], ``theta`` [deg],
     ``vx``, ``vy`` [m/s], ``omega`` [deg/s] (motion.csv)."""
-    values = np.asarray(sim.loop.motion_rows, float).reshape(len(sim.loop.motion_rows), len(MOTION_COLUMNS))
+    columns = motion_columns(sim.parts.engine.params.dim)
+    values = np.asarray(sim.loop.motion_rows, float).reshape(len(sim.loop.motion_rows), len(columns))
     return {"time": np.asarray(sim.loop.times, float)[:len(values)],
-            **{name: values[:, k] for k, name in enumerate(MOTION_COLUMNS)}}
+            **{name: values[:, k] for k, name in enumerate(columns)}}
 
 
 def motion_summary(sim, loads_from: float) -> dict:
@@ -60,13 +61,13 @@ def motion_summary(sim, loads_from: float) -> dict:
     data = motion_series(sim)
     keep = data["time"] >= loads_from - 1e-12
     out = {f"max_abs_{name}": float(np.max(np.abs(data[name][keep]))) if keep.any() else None
-           for name in ("x", "y", "theta")}
+           for name in ("x", "y", "theta") + (("z",) if "z" in data else ())}
     motion = sim.parts.engine.motion
     if motion.coupled and motion.free_decay():
         moved = [dof for dof in motion.dofs if dof.initial or dof.initial_velocity] or motion.dofs
         dof = moved[0]
         after = data["time"] >= dof.release - 1e-12
-        name = MOTION_COLUMNS[dof.axis]
+        name = motion_columns(2)[dof.axis]
         sign = -1.0 if (dof.initial or dof.initial_velocity) < 0 else 1.0
         out["damping_ratio"] = damping_ratio(data["time"][after], sign * data[name][after])
     return out

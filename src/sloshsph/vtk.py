@@ -38,12 +38,12 @@ def _data_array(name: str, array: np.ndarray, components: int = 1) -> str:
 
 
 def _polydata(points: np.ndarray, point_data: dict[str, tuple[np.ndarray, int]], *, verts: bool = False,
-              lines: list[np.ndarray] | None = None) -> str:
+              lines: list[np.ndarray] | None = None, polys: list[np.ndarray] | None = None) -> str:
     """A VTK XML PolyData document: ``points`` (N, 3), vertices for every point and/or
-    poly-lines (lists of point indices)."""
+    poly-lines and polygons (lists of point indices)."""
     n = points.shape[0]
     pieces = [f'<Piece NumberOfPoints="{n}" NumberOfVerts="{n if verts else 0}" '
-              f'NumberOfLines="{len(lines or [])}" NumberOfStrips="0" NumberOfPolys="0">']
+              f'NumberOfLines="{len(lines or [])}" NumberOfStrips="0" NumberOfPolys="{len(polys or [])}">']
     if point_data:
         pieces.append("<PointData>")
         pieces += [_data_array(name, values, comps) for name, (values, comps) in point_data.items()]
@@ -57,6 +57,11 @@ def _polydata(points: np.ndarray, point_data: dict[str, tuple[np.ndarray, int]],
         offsets = np.cumsum([len(line) for line in lines]).astype(np.int64)
         pieces.append("<Lines>" + _data_array("connectivity", connectivity)
                       + _data_array("offsets", offsets) + "</Lines>")
+    if polys:
+        connectivity = np.concatenate(polys).astype(np.int64)
+        offsets = np.cumsum([len(poly) for poly in polys]).astype(np.int64)
+        pieces.append("<Polys>" + _data_array("connectivity", connectivity)
+                      + _data_array("offsets", offsets) + "</Polys>")
     pieces.append("</Piece>")
     return ('<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian" '
             'header_type="UInt64">\n<PolyData>\n' + "\n".join(pieces) + "\n</PolyData>\n</VTKFile>\n")
@@ -80,8 +85,7 @@ def to_lab(points: np.ndarray, snap: dict) -> np.ndarray:
     """Tank-frame points where the tank is at a snapshot (its offset/angle attributes)."""
     if "tank_offset" not in snap:
         return points
-    kin = Kinematics(np.asarray(snap["tank_offset"], float), np.zeros(2), np.zeros(2), float(snap["tank_angle"]))
-    return transform(points, kin, np.asarray(snap["pivot"], float))
+    return transform(points, Kinematics.of_snapshot(snap), np.asarray(snap["pivot"], float))
 
 
 def write_vtk(out: Path, case, snapshots: list[dict] | None = None) -> Path | None:
@@ -95,6 +99,8 @@ def write_vtk(out: Path, case, snapshots: list[dict] | None = None) -> Path | No
         return None
     folder = out / "vtk"
     folder.mkdir(exist_ok=True)
+    if case.derived.dim == 3:
+        return _write_vtk_3d(out, folder, case, snapshots)
     shapes = outlines(case)
     particles, frames = [], []
     for k, snap in enumerate(snapshots):
@@ -119,3 +125,26 @@ def write_vtk(out: Path, case, snapshots: list[dict] | None = None) -> Path | No
     return out / "particles.pvd"
 
 
+
+
+def _write_vtk_3d(out: Path, folder: Path, case, snapshots: list[dict]) -> Path:
+    """:func:`write_vtk` of a 3D case: the particles as in 2D (their three coordinates), the
+    tank's wall faces as polygons (``vtk/tank_NNNNNN.vtp``, series ``tank.pvd``)."""
+    faces = case.derived.tank.faces()
+    particles, frames = [], []
+    for k, snap in enumerate(snapshots):
+        x = snap["x"]
+        data = {"pressure": (snap["p"].astype(np.float32), 1), "velocity": (snap["v"].astype(np.float32), 3),
+                "density": (snap["rho"].astype(np.float32), 1), "kind": (snap["kind"].astype(np.int8), 1),
+                "id": (np.arange(len(x), dtype=np.int32), 1)}
+        name = f"particles_{k:06d}.vtp"
+        atomic_write_text(folder / name, _polydata(np.asarray(x, float), data, verts=True))
+        corners = to_lab(np.vstack(faces), snap)
+        polys = [np.arange(4 * f, 4 * f + 4) for f in range(len(faces))]
+        tname = f"tank_{k:06d}.vtp"
+        atomic_write_text(folder / tname, _polydata(corners, {}, polys=polys))
+        particles.append((snap["time"], f"vtk/{name}"))
+        frames.append((snap["time"], f"vtk/{tname}"))
+    atomic_write_text(out / "tank.pvd", _collection(frames))
+    atomic_write_text(out / "particles.pvd", _collection(particles))
+    return out / "particles.pvd"

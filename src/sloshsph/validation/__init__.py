@@ -81,6 +81,7 @@ def _registry() -> dict[str, Callable[[Context], Outcome]]:
         "dam-break-buchner": dam_break.buchner,
         "cavity": cavity.cavity,
         "linear-sloshing": sloshing.linear_sloshing,
+        "linear-sloshing-3d": sloshing.linear_sloshing_3d,
         "bouscasse-2013": sloshing.bouscasse,
         "spheric-10": sloshing.spheric10,
         "bredmose-h10": sloshing.bredmose,

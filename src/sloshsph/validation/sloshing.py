@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from ..analytic import fit_harmonics, natural_frequency, sway_elevation_amplitude, sway_pressure_amplitude
+from ..analytic import box_natural_frequency, fit_harmonics, natural_frequency, sway_elevation_amplitude, sway_pressure_amplitude
 from ..reference import bouscasse_elevation, spheric10_comparison
 from . import Check, Outcome
 from .common import finish, moving_average, plt, save_figure, simulate
@@ -82,6 +82,38 @@ def linear_sloshing(ctx) -> Outcome:
                    "ω_n² = g k_n tanh(k_n h) (Faltinsen & Timokha 2009); steady forced response (Faltinsen 1978)",
                    f"dx = {dx * 1000:g} mm", checks, figure=figure,
                    notes=["Each mode starts flat with its linear velocity field (a clean single-mode start)."])
+
+
+def linear_sloshing_3d(ctx) -> Outcome:
+    """The 3D box's modes (1, 0), (0, 1) and (1, 1) in free decay against linear theory."""
+    L, B, h = 0.4, 0.25, 0.1
+    dx = 0.02 if ctx.quick else 0.0125
+    checks, curves = [], []
+    for m, n in ((1, 0), (0, 1), (1, 1)):
+        t_theory = 2 * math.pi / box_natural_frequency(L, B, h, m, n)
+        case, result = simulate(ctx, "linear-sloshing-3d", [f"fill.0.wave_mode={m}", f"fill.0.wave_mode_y={n}"],
+                                dx=dx, end=3.2 * t_theory, label=f"linear-3d-mode{m}{n}")
+        t, eta = result.series["time"], result.series["eta_corner"] - h
+        period = _fit_period(t, eta, t_theory)
+        err = period / t_theory - 1.0
+        checks.append(Check(f"mode ({m}, {n}) period error (T = {t_theory:.4f} s)", 100 * err, 0.0, "%",
+                            "|error| < 2 %", abs(err) < 0.02))
+        curves.append(((m, n), t, eta, t_theory))
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), constrained_layout=True)
+    for ax, (mode, tt, eta, t_th) in zip(axes, curves):
+        amp = np.max(np.abs(eta))
+        ax.plot(tt, eta * 1000, label="sloshsph (3D)")
+        ax.plot(tt, amp * 1000 * np.sin(2 * np.pi * tt / t_th), "k--", lw=0.8, label=f"linear theory, T = {t_th:.3f} s")
+        ax.set_ylabel(f"η mode {mode} [mm]")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    figure = save_figure(fig, ctx, "linear-sloshing-3d")
+    return Outcome("linear-sloshing-3d", "3D box L = 0.4 m, B = 0.25 m, h = 0.1 m: free decay of modes (1, 0), (0, 1), "
+                   "(1, 1)", "ω² = g k tanh(k h), k² = (mπ/L)² + (nπ/B)² (Faltinsen & Timokha 2009)",
+                   f"dx = {dx * 1000:g} mm", checks, figure=figure,
+                   notes=["Each mode starts flat with its linear velocity field; the gauge at (0.03, 0.03) m, "
+                          "near a corner, sees all three."])
 
 
 def spheric10(ctx) -> Outcome:
