@@ -97,10 +97,14 @@ class FluidSection(_Section):
 
 class TankSection(_Section):
     shape: str = Field("rectangle", description='tank outline: "rectangle", "chamfered" or "polygon" (2D); '
-                       '"box" (3D: x along the length, y across, z up)')
+                       '"box", "prismatic" (the chamfered section in y–z extruded along x), "cylinder" (horizontal, '
+                       'axis along x, diameter = height, flat heads), "mesh" (a closed surface file) — 3D: x along the length, y across, z up')
     width: float = Field(1.0, gt=0, description="inner width [m] (3D: the length, along x); tank frame origin at the "
                          "bottom-left inner corner")
     breadth: Union[float, None] = Field(None, gt=0, description="box (3D): inner breadth, along y [m]")
+    file: str = Field("", description='mesh (3D): the closed surface (STL, OBJ, PLY; beside the case file), '
+                      "placed with its bounding box from the origin, z up")
+    scale: float = Field(1.0, gt=0, description="mesh: the factor to metres of the file's coordinates (0.001: mm)")
     height: float = Field(1.0, gt=0, description="inner height [m]")
     chamfer_bottom: Pair = Field(
         [0.0, 0.0], description="chamfered: [horizontal, vertical] size of the cut bottom corners [m]")
@@ -322,12 +326,21 @@ class MotionSegment(_Section):
     rate: float = Field(1.0, gt=0, description="critically_damped: rate λ [1/s] of x'' + 2λx' + λ²(x − X) = 0")
 
 
+class MotionComponent(_Section):
+    dof: Literal["surge", "sway", "heave", "roll", "pitch", "yaw"] = Field(..., description="six_dof: the degree of freedom")
+    amplitude: float = Field(0.0, description="amplitude [m] (surge, sway, heave) or [deg] (roll, pitch, yaw)")
+    period: float = Field(1.0, gt=0, description="period [s]")
+    phase: float = Field(0.0, description="phase φ [deg] of A·sin(2πt/T + φ)")
+    ramp: float = Field(0.0, ge=0, description="smooth ramp-in time from t = 0 [s]")
+
+
 class MotionSection(_Section):
     """Rigid tank motion (see :mod:`sloshsph.motion` for the laws and sign conventions)."""
 
     type: str = Field("none", description='"none", "sinusoid", "roll", "table", "piecewise" (= "composite"), '
                       '"structure" (the tank on a structure that the liquid moves: [motion.structure]); 3D also '
-                      '"pitch" and "yaw" (rotations about y and z; "roll" is then about x)')
+                      '"pitch" and "yaw" (rotations about y and z; "roll" is then about x) and "six_dof" '
+                      '([[motion.components]])')
     direction: Literal["x", "y", "z"] = Field("x", description='sinusoid: 2D "x" sway or "y" heave; 3D "x" surge, '
                                               '"y" sway, "z" heave')
     amplitude: float = Field(0.0, description="sinusoid: amplitude [m]; roll: amplitude [deg]")
@@ -343,6 +356,8 @@ class MotionSection(_Section):
     delimiter: Union[str, None] = Field(",", description='table: column separator, one character ("": whitespace)')
     skip_rows: int = Field(0, ge=0, description="table: header rows to skip (# lines are skipped anyway)")
     segments: list[MotionSegment] = Field(default_factory=list, description="piecewise: the segments in time order")
+    components: list[MotionComponent] = Field(default_factory=list, description="six_dof (3D): the sinusoids, "
+                                              "each on one degree of freedom, summed")
     hold_last: bool = Field(False, description="table: after the table's last time hold its last position "
                             "(false: a run that goes on longer than the table is refused)")
     structure: StructureOptions = Field(default_factory=StructureOptions,
@@ -389,6 +404,23 @@ class Baffle(_Section):
         return _one_of(value, BAFFLE_SHAPES)
 
 
+class Obstacle(_Section):
+    """3D: a solid box fixed to the tank (an obstacle, or a plate baffle as a thin box), made
+    of wall particles; its load is reported as body ``obstacle<k>``."""
+
+    x: Pair = Field(..., description="[x0, x1] of the box in the tank frame [m]")
+    y: Pair = Field(..., description="[y0, y1] of the box [m]")
+    z: Pair = Field(..., description="[z0, z1] of the box [m] (z up)")
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        for name in ("x", "y", "z"):
+            low, high = getattr(self, name)
+            if high <= low:
+                raise ValueError(f"{name} must be [low, high] with low < high")
+        return self
+
+
 class Case(_Section):
     case: CaseInfo = Field(default_factory=CaseInfo)
     time: TimeSection = Field(default_factory=TimeSection)
@@ -398,6 +430,7 @@ class Case(_Section):
     fill: list[FillBlock] = Field(default_factory=list)
     motion: MotionSection = Field(default_factory=MotionSection)
     baffle: list[Baffle] = Field(default_factory=list)
+    obstacle: list[Obstacle] = Field(default_factory=list)
     sph: SphSection = Field(default_factory=SphSection)
     output: OutputSection = Field(default_factory=OutputSection)
     probe: list[Probe] = Field(default_factory=list)

@@ -26,7 +26,7 @@ from numba import njit, prange
 from .frames import Kinematics, inverse_transform, place_rigid, place_rigid_3d, transform
 from .geometry import (baffle_polygon, fill_surfaces, fill_velocities, fluid_particles, solid_particles,
                        surface_above, wall_particles)
-from .geometry3d import box_fluid_particles, box_wall_particles, mode_velocity_3d, surface_above_3d
+from .geometry3d import box_fluid_particles, mode_velocity_3d, solid_box_particles, surface_above_3d
 from .motion import build_motion
 from .neighbors import CellGrid
 from .physics.eos import hydrostatic_density, update_pressure
@@ -34,7 +34,7 @@ from .physics.rates import (DIFFUSION_ANTUONO, KGC, RIEMANN, PairConstants, comp
                             wall_loads)
 from .physics.renormalisation import WIDTH as CORRECTIONS_WIDTH
 from .physics.shifting import SHIFT_LIND, SHIFTING, add_shifting
-from .setup import Case, box_corners, check_grid, grid_margin, spray_room, sweep_box
+from .setup import Case, body_names, box_corners, check_grid, grid_margin, obstacle_boxes, spray_room, sweep_box
 from .state import FLUID, WALL, Particles, permute_in_place, space
 from .structure import body_totals, body_totals_3d
 
@@ -95,7 +95,20 @@ def build_particles_3d(case: Case) -> Particles:
     rho0 = d.rho0
     boxes = list(d.fill_boxes)
     fluid, fluid_surface, fluid_block, fluid_volume = box_fluid_particles(d.tank, boxes, case.particles.dx)
-    walls = box_wall_particles(d.tank, walls_at.spacing, walls_at.layers, walls_at.first_offset)
+    walls = [d.tank.wall_particles(walls_at.spacing, walls_at.layers, walls_at.first_offset)]
+    bodies = [np.zeros(len(walls[0]), np.int16)]
+    solids = obstacle_boxes(case)
+    for k, (lo, hi) in enumerate(solids):
+        pts = solid_box_particles(lo, hi, walls_at.spacing, walls_at.layers, walls_at.first_offset)
+        walls.append(pts)
+        bodies.append(np.full(len(pts), 1 + len(case.baffle) + k, np.int16))
+    walls = np.concatenate(walls)
+    if solids:  # no fluid inside an obstacle or closer than 0.4·dx to it
+        keep = np.ones(len(fluid), bool)
+        for lo, hi in solids:
+            keep &= ~np.all((fluid > lo - 0.4 * case.particles.dx) & (fluid < hi + 0.4 * case.particles.dx), axis=1)
+        fluid, fluid_surface = fluid[keep], fluid_surface[keep]
+        fluid_block, fluid_volume = fluid_block[keep], fluid_volume[keep]
     reach = walls_at.first_offset + walls_at.layers * walls_at.spacing
     x = np.ascontiguousarray(np.concatenate([fluid, walls]))
     n_f, n_w = len(fluid), len(walls)
@@ -106,7 +119,7 @@ def build_particles_3d(case: Case) -> Particles:
         rho[n_f:] = rho0
     m = np.concatenate([rho0 * fluid_volume, np.full(n_w, rho0 * walls_at.spacing ** 3)])
     h = np.concatenate([np.full(n_f, d.h), np.full(n_w, walls_at.h)])
-    body = np.concatenate([np.full(n_f, -1, np.int16), np.zeros(n_w, np.int16)])
+    body = np.concatenate([np.full(n_f, -1, np.int16), *bodies])
     v_slide = np.zeros_like(x)
     for index, (block, box) in enumerate(zip(case.fill, boxes)):
         velocity = mode_velocity_3d(block, box, d.g)
@@ -529,7 +542,7 @@ class Engine:
         s = self.particles
         pivot = self.pivot + self.kin.d  # the pivot where the pose puts it (a rotation leaves it)
         if s.dim == 3:
-            return body_totals_3d(s.x, load, s.kind, s.body, 1 + len(self.case.baffle), pivot)
+            return body_totals_3d(s.x, load, s.kind, s.body, len(body_names(self.case)), np.asarray(pivot, float))
         return body_totals(s.x, load, s.kind, s.body, 1 + len(self.case.baffle), float(pivot[0]), float(pivot[1]))
 
 

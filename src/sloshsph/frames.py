@@ -10,13 +10,17 @@ then at
     v = d' + θ'·ẑ × r,       a = d'' + θ''·ẑ × r − θ'²·r,       r = x − P − d
 
 The kernels :func:`place_rigid` and :func:`tank_frame_point` are the 2D forms.  In 3D a pose
-rotates by θ about one axis ê of the tank frame (``Kinematics.axis``; the right-hand rule:
-a positive θ turns y towards z about x, z towards x about y, x towards y about z), so that
-R = R(ê, θ) (Rodrigues' formula), ω = θ'·ê and the angular acceleration θ''·ê, and
+turns by the roll φ, pitch θ and yaw ψ (``Kinematics.angles``), about x, y and z, each
+positive by the right-hand rule (a positive roll turns y towards z, pitch z towards x, yaw x
+towards y), composed in the order of ship motions (ISO 1151, the z-y'-x'' Tait–Bryan angles):
 
-    x = P + d + R·(X − P),   v = d' + ω × r,   a = d'' + θ''·ê × r + ω × (ω × r)
+    R = Rz(ψ)·Ry(θ)·Rx(φ),      ω = ψ'·ẑ + θ'·Rz·ŷ + φ'·Rz·Ry·x̂,
+    dω/dt = ψ''·ẑ + θ''·Rz·ŷ + φ''·Rz·Ry·x̂ + θ'·(ψ'ẑ) × Rz·ŷ + φ'·(ψ'ẑ + θ'·Rz·ŷ) × Rz·Ry·x̂
 
-(:func:`place_rigid_3d`).  With ê = ẑ and the x–y plane this is the 2D pose.
+    x = P + d + R·(X − P),   v = d' + ω × r,   a = d'' + dω/dt × r + ω × (ω × r)
+
+(:func:`euler_pose`, :func:`place_rigid_3d`).  One angle alone is the rotation about its axis;
+the yaw alone in the x–y plane is the 2D pose.
 """
 
 from __future__ import annotations
@@ -40,7 +44,9 @@ class Kinematics:
     theta: float = 0.0
     omega: float = 0.0
     alpha: float = 0.0
-    axis: int = 2  # 3D: the axis (0 x, 1 y, 2 z) the tank turns about; 2D: z
+    angles: np.ndarray | None = None  # 3D: roll, pitch, yaw [rad] (None: level)
+    rates: np.ndarray | None = None  # 3D: their first derivatives [rad/s]
+    accels: np.ndarray | None = None  # 3D: their second derivatives [rad/s²]
 
     @classmethod
     def rest(cls, dim: int = 2) -> "Kinematics":
@@ -53,29 +59,55 @@ class Kinematics:
     @classmethod
     def of_snapshot(cls, snap: dict) -> "Kinematics":
         """The pose a snapshot's attributes record (``tank_offset``, ``tank_angle``, in 3D
-        ``tank_axis``; :meth:`sloshsph.io.SnapshotWriter.write`)."""
+        ``tank_angles``; :meth:`sloshsph.io.SnapshotWriter.write`)."""
         d = np.asarray(snap["tank_offset"], float)
-        return cls(d, np.zeros_like(d), np.zeros_like(d), float(snap["tank_angle"]),
-                   axis=int(snap.get("tank_axis", 2)))
+        angles = np.asarray(snap["tank_angles"], float) if "tank_angles" in snap else None
+        return cls(d, np.zeros_like(d), np.zeros_like(d), float(snap["tank_angle"]), angles=angles)
+
+    def set_angles(self, angles, rates, accels) -> None:
+        """3D: the roll, pitch and yaw [rad] and their two derivatives."""
+        self.angles = np.asarray(angles, float)
+        self.rates = np.asarray(rates, float)
+        self.accels = np.asarray(accels, float)
 
     def rotation(self) -> np.ndarray:
         """R(θ), the (dim, dim) rotation from the tank frame to the laboratory's."""
         c, s = math.cos(self.theta), math.sin(self.theta)
         if self.dim == 2:
             return np.array([[c, -s], [s, c]])
-        return axis_rotation(self.axis, c, s)
+        return euler_pose(*self._euler())[0]
 
     def angular_velocity(self) -> np.ndarray:
-        """ω = θ'·ê (3D) [rad/s]."""
-        out = np.zeros(3)
-        out[self.axis] = self.omega
-        return out
+        """ω (3D, laboratory frame) [rad/s]."""
+        return euler_pose(*self._euler())[1]
 
     def angular_acceleration(self) -> np.ndarray:
-        """θ''·ê (3D) [rad/s²]."""
-        out = np.zeros(3)
-        out[self.axis] = self.alpha
-        return out
+        """dω/dt (3D, laboratory frame) [rad/s²]."""
+        return euler_pose(*self._euler())[2]
+
+    def _euler(self):
+        zero = np.zeros(3)
+        if self.angles is None:
+            return zero, zero, zero
+        return self.angles, (zero if self.rates is None else self.rates), (zero if self.accels is None else self.accels)
+
+
+def euler_pose(angles, rates, accels) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(R, ω, dω/dt) of the roll, pitch, yaw ``angles`` [rad] with their ``rates`` and
+    ``accels``: R = Rz(ψ)·Ry(θ)·Rx(φ) and the angular velocity and acceleration of the module
+    docstring, in the laboratory frame."""
+    (phi, theta, psi), (dphi, dtheta, dpsi), (ddphi, ddtheta, ddpsi) = angles, rates, accels
+    rz = axis_rotation(2, math.cos(psi), math.sin(psi))
+    ry = axis_rotation(1, math.cos(theta), math.sin(theta))
+    rx = axis_rotation(0, math.cos(phi), math.sin(phi))
+    rzy = rz @ ry
+    ez = np.array([0.0, 0.0, 1.0])
+    e_pitch = rz[:, 1]  # Rz·ŷ
+    e_roll = rzy[:, 0]  # Rz·Ry·x̂
+    w = dpsi * ez + dtheta * e_pitch + dphi * e_roll
+    wdot = (ddpsi * ez + ddtheta * e_pitch + ddphi * e_roll + dtheta * np.cross(dpsi * ez, e_pitch)
+            + dphi * np.cross(dpsi * ez + dtheta * e_pitch, e_roll))
+    return rzy @ rx, w, wdot
 
 
 def axis_rotation(axis: int, c: float, s: float) -> np.ndarray:

@@ -18,7 +18,7 @@ from numba import njit, prange
 
 from .errors import GeometryError
 from .frames import tank_frame_point
-from .geometry3d import box_tank
+from .geometry3d import box_tank, cylinder_tank, mesh_tank, prismatic_tank
 
 
 @dataclass
@@ -165,12 +165,32 @@ TANK_SHAPES = {
     "chamfered": chamfered_tank,
     "polygon": polygon_tank,
     "box": box_tank,  # 3D (sloshsph.geometry3d)
+    "prismatic": prismatic_tank,
+    "cylinder": cylinder_tank,
+    "mesh": mesh_tank,  # 3D: a closed surface (trimesh)
 }
 
 
-def build_tank(tank_options) -> Tank:
-    """The tank of a case's ``[tank]`` options."""
+def build_tank(tank_options, source_dir: str = "") -> Tank:
+    """The tank of a case's ``[tank]`` options (``source_dir``: the case file's folder, where a
+    mesh tank's file is looked up)."""
+    if tank_options.shape == "mesh":
+        return _cached_mesh(tank_options.file, float(tank_options.scale), source_dir, tank_options)
     return TANK_SHAPES[tank_options.shape](tank_options)
+
+
+_MESHES: dict = {}
+
+
+def _cached_mesh(file: str, scale: float, source_dir: str, options):
+    """A mesh tank read once per (file, its modification time, scale)."""
+    import os
+
+    path = file if os.path.isabs(file) or not source_dir else os.path.join(source_dir, file)
+    key = (path, os.path.getmtime(path) if os.path.isfile(path) else None, scale)
+    if key not in _MESHES:
+        _MESHES[key] = mesh_tank(options, source_dir)
+    return _MESHES[key]
 
 
 # ------------------------------------------------------------------------------------------

@@ -87,13 +87,306 @@ class BoxTank:
 
     def faces(self) -> list[np.ndarray]:
         """The wall faces as quadrilaterals (4, 3) of the inner surface (for the VTK surface)."""
-        lx, ly, lz = self.size
-        c = np.array([[0, 0, 0], [lx, 0, 0], [lx, ly, 0], [0, ly, 0],
-                      [0, 0, lz], [lx, 0, lz], [lx, ly, lz], [0, ly, lz]], float)
-        quads = [[0, 3, 2, 1], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]
-        if self.roof:
-            quads.append([4, 5, 6, 7])
-        return [c[q] for q in quads]
+        return box_faces(self.lower, self.upper, top=self.roof)
+
+    def wall_particles(self, spacing: float, layers: int, first_offset: float) -> np.ndarray:
+        return box_wall_particles(self, spacing, layers, first_offset)
+
+    def slice_outline(self, y: float) -> np.ndarray:
+        """The tank's section by the plane at ``y``, a closed polyline (5, 3) in the x–z plane."""
+        return rectangle_outline(float(self.size[0]), y, 0.0, float(self.size[2]))
+
+
+def rectangle_outline(length: float, y: float, bottom: float, top: float) -> np.ndarray:
+    """The closed rectangle [0, length] × [bottom, top] in the plane at ``y`` (x–z)."""
+    return np.array([[0.0, y, bottom], [length, y, bottom], [length, y, top], [0.0, y, top], [0.0, y, bottom]])
+
+
+def box_faces(lower, upper, top: bool = True) -> list[np.ndarray]:
+    """The faces of the box ``lower``–``upper`` as quadrilaterals (4, 3), the top one only with
+    ``top``."""
+    (x0, y0, z0), (x1, y1, z1) = lower, upper
+    c = np.array([[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0],
+                  [x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]], float)
+    quads = [[0, 3, 2, 1], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]
+    if top:
+        quads.append([4, 5, 6, 7])
+    return [c[q] for q in quads]
+
+
+class SolidTank:
+    """A closed 3D tank given by its signed distance (negative inside, the distance to the
+    nearest wall surface): a section extruded along x (:class:`PrismaticTank`) or a horizontal
+    cylinder (:class:`CylinderTank`).  Its walls are the points of a lattice of spacing Δx_vp
+    whose distance outside the surface lies in the wall layers' band (:meth:`wall_particles`),
+    as DualSPHysics fills a boundary from a lattice; the fluid is the fill blocks' lattice
+    inside it (:func:`box_fluid_particles`)."""
+
+    dim = 3
+    roof = True
+
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def contains(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        """Inside and at least ``margin`` from the walls (a negative margin grows the tank)."""
+        return self.signed_distance(np.asarray(points, float).reshape(-1, 3)) <= -margin
+
+    def distance_to_walls(self, points: np.ndarray) -> np.ndarray:
+        return np.abs(self.signed_distance(np.asarray(points, float).reshape(-1, 3)))
+
+    def inward_normal(self, point) -> np.ndarray:
+        """−∇d at ``point`` (central differences), the unit normal into the tank."""
+        p = np.asarray(point, float)
+        eps = 1e-6 * float(np.max(self.upper - self.lower))
+        grad = np.array([(self.signed_distance((p + eps * e)[None])[0] - self.signed_distance((p - eps * e)[None])[0])
+                         / (2 * eps) for e in np.eye(3)])
+        return -grad / np.linalg.norm(grad)
+
+    def wall_particles(self, spacing: float, layers: int, first_offset: float) -> np.ndarray:
+        """Wall particles (M, 3): the lattice points (spacing Δx_vp, aligned on the bounding
+        box) whose distance outside the surface d lies in (first_offset − Δx_vp/2,
+        first_offset + (layers − ½)·Δx_vp] — ``layers`` layers about ``first_offset`` out, the
+        first on the surface itself when that is 0; built slab by slab along x."""
+        depth = first_offset + layers * spacing
+        lo, hi = self.lower - depth, self.upper + depth
+        axes = [lo[a] + spacing * np.arange(int(np.ceil((hi[a] - lo[a]) / spacing)) + 1) for a in range(3)]
+        yy, zz = np.meshgrid(axes[1], axes[2], indexing="ij")
+        plane = np.column_stack([yy.ravel(), zz.ravel()])
+        band_lo, band_hi = first_offset - 0.5 * spacing, first_offset + (layers - 0.5) * spacing
+        slabs = []
+        for x in axes[0]:
+            pts = np.column_stack([np.full(len(plane), x), plane])
+            d = self.signed_distance(pts)
+            slabs.append(pts[(d > band_lo) & (d <= band_hi)])
+        return np.ascontiguousarray(np.concatenate(slabs))
+
+    def slice_outline(self, y: float) -> np.ndarray:
+        return rectangle_outline(float(self.upper[0] - self.lower[0]), y, self.floor_at(0.0, y), self.roof_at(0.0, y))
+
+
+def _segments_distance(points: np.ndarray, verts: np.ndarray) -> np.ndarray:
+    """Distance of 2D points (M, 2) to the closed polygon ``verts`` (V, 2)."""
+    best = np.full(len(points), np.inf)
+    for a, b in zip(verts, np.roll(verts, -1, axis=0)):
+        ab = b - a
+        t = np.clip(((points - a) @ ab) / (ab @ ab), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(points - (a + t[:, None] * ab), axis=1))
+    return best
+
+
+def _inside_polygon(points: np.ndarray, verts: np.ndarray) -> np.ndarray:
+    """Crossing-number test (even–odd rule; O'Rourke 1998, §7.4) of 2D points."""
+    inside = np.zeros(len(points), bool)
+    px, py = points[:, 0], points[:, 1]
+    for (ax, ay), (bx, by) in zip(np.roll(verts, 1, axis=0), verts):
+        crosses = (by > py) != (ay > py)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            at = ax + (py - ay) * (bx - ax) / (by - ay)
+        inside ^= crosses & (px < at)
+    return inside
+
+
+@dataclass
+class PrismaticTank(SolidTank):
+    """A section (a convex polygon in the y–z plane, counter-clockwise) extruded along x over
+    ``length``: the chamfered LNG-type tank (Faltinsen & Timokha 2009, ch. 1)."""
+
+    section: np.ndarray
+    length: float
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.array([0.0, *self.section.min(axis=0)])
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.array([self.length, *self.section.max(axis=0)])
+
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        yz = points[:, 1:]
+        d2 = _segments_distance(yz, self.section)
+        d2 = np.where(_inside_polygon(yz, self.section), -d2, d2)
+        dx = np.maximum(-points[:, 0], points[:, 0] - self.length)  # the end walls (negative inside)
+        inside = np.minimum(np.maximum(d2, dx), 0.0)
+        outside = np.sqrt(np.maximum(d2, 0.0) ** 2 + np.maximum(dx, 0.0) ** 2)
+        return inside + outside
+
+    def _crossings(self, y: float) -> np.ndarray:
+        zs = []
+        for (ay, az), (by, bz) in zip(self.section, np.roll(self.section, -1, axis=0)):
+            if (ay - y) * (by - y) <= 0 and ay != by:
+                zs.append(az + (y - ay) / (by - ay) * (bz - az))
+        return np.asarray(zs)
+
+    def floor_at(self, x: float, y: float | None = None) -> float:
+        return float(self._crossings(0.5 * (self.lower[1] + self.upper[1]) if y is None else y).min())
+
+    def roof_at(self, x: float, y: float | None = None) -> float:
+        return float(self._crossings(0.5 * (self.lower[1] + self.upper[1]) if y is None else y).max())
+
+    def faces(self) -> list[np.ndarray]:
+        ends = [np.column_stack([np.full(len(self.section), x), self.section]) for x in (0.0, self.length)]
+        sides = [np.array([[0.0, *a], [self.length, *a], [self.length, *b], [0.0, *b]])
+                 for a, b in zip(self.section, np.roll(self.section, -1, axis=0))]
+        return [ends[0][::-1], ends[1], *sides]
+
+
+@dataclass
+class CylinderTank(SolidTank):
+    """A horizontal cylinder of ``diameter`` with flat heads, its axis along x at
+    y = z = diameter/2, ``length`` long (a road or rail tanker's shell)."""
+
+    diameter: float
+    length: float
+    segments = 48  # the faces' polygon of the shell (for the ParaView surface)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.zeros(3)
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.array([self.length, self.diameter, self.diameter])
+
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        r = 0.5 * self.diameter
+        radial = np.hypot(points[:, 1] - r, points[:, 2] - r) - r
+        dx = np.maximum(-points[:, 0], points[:, 0] - self.length)
+        inside = np.minimum(np.maximum(radial, dx), 0.0)
+        outside = np.sqrt(np.maximum(radial, 0.0) ** 2 + np.maximum(dx, 0.0) ** 2)
+        return inside + outside
+
+    def floor_at(self, x: float, y: float | None = None) -> float:
+        r = 0.5 * self.diameter
+        y = r if y is None else y
+        return float(r - np.sqrt(max(r * r - (y - r) ** 2, 0.0)))
+
+    def roof_at(self, x: float, y: float | None = None) -> float:
+        return float(self.diameter - self.floor_at(x, y))
+
+    def faces(self) -> list[np.ndarray]:
+        r = 0.5 * self.diameter
+        angles = np.linspace(0.0, 2 * np.pi, self.segments, endpoint=False)
+        ring = np.column_stack([r + r * np.cos(angles), r + r * np.sin(angles)])
+        ends = [np.column_stack([np.full(len(ring), x), ring]) for x in (0.0, self.length)]
+        sides = [np.array([[0.0, *a], [self.length, *a], [self.length, *b], [0.0, *b]])
+                 for a, b in zip(ring, np.roll(ring, -1, axis=0))]
+        return [ends[0][::-1], ends[1], *sides]
+
+
+class MeshTank(SolidTank):
+    """The user's own closed tank: a watertight triangulated surface (STL, OBJ, PLY … read by
+    trimesh, Dawson-Haggerty et al.), scaled by ``scale`` and moved so that its bounding box
+    starts at the origin (the tank frame: x along the length, z up).  Distances are trimesh's
+    (its closest-point query over the triangles)."""
+
+    def __init__(self, mesh):
+        self.mesh = mesh
+        self._lower = np.zeros(3)
+        self._upper = np.asarray(mesh.bounds[1] - mesh.bounds[0], float)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return self._lower
+
+    @property
+    def upper(self) -> np.ndarray:
+        return self._upper
+
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        from trimesh.proximity import signed_distance
+
+        out = np.empty(len(points))
+        for k in range(0, len(points), 200_000):  # trimesh's query holds a few arrays per point
+            out[k:k + 200_000] = -signed_distance(self.mesh, points[k:k + 200_000])  # trimesh: + inside
+        return out
+
+    def _heights(self, x: float, y: float) -> np.ndarray:
+        top = float(self._upper[2]) + 1.0
+        hits, _, _ = self.mesh.ray.intersects_location([[x, y, top]], [[0.0, 0.0, -1.0]])
+        if not len(hits):
+            raise GeometryError(f"tank.file: the vertical at (x, y) = ({x:g}, {y:g}) m misses the mesh")
+        return hits[:, 2]
+
+    def floor_at(self, x: float, y: float | None = None) -> float:
+        return float(self._heights(x, 0.5 * self._upper[1] if y is None else y).min())
+
+    def roof_at(self, x: float, y: float | None = None) -> float:
+        return float(self._heights(x, 0.5 * self._upper[1] if y is None else y).max())
+
+    def faces(self) -> list[np.ndarray]:
+        return list(np.asarray(self.mesh.triangles, float))
+
+    def slice_outline(self, y: float) -> np.ndarray:
+        section = self.mesh.section(plane_origin=[0.0, y, 0.0], plane_normal=[0.0, 1.0, 0.0])
+        if section is None:
+            return rectangle_outline(float(self._upper[0]), y, 0.0, float(self._upper[2]))
+        loops = [np.asarray(d, float) for d in section.discrete]
+        loop = max(loops, key=len)
+        return np.vstack([loop, loop[:1]])
+
+
+def mesh_tank(cfg, source_dir: str = "") -> MeshTank:
+    """``[tank] shape = "mesh"``: the closed surface in ``file`` (beside the case file),
+    multiplied by ``scale`` (0.001 for a mesh in millimetres)."""
+    from pathlib import Path
+
+    try:
+        import trimesh
+    except ImportError:
+        raise GeometryError('tank.shape: "mesh" reads the surface with trimesh: pip install "sloshsph[mesh]"') from None
+    if not cfg.file:
+        raise GeometryError("tank.file: a mesh tank needs its surface file (STL, OBJ, PLY)")
+    path = Path(cfg.file)
+    if not path.is_absolute() and source_dir:
+        path = Path(source_dir) / path
+    if not path.is_file():
+        raise GeometryError(f"tank.file: {cfg.file!r} not found")
+    try:
+        mesh = trimesh.load(str(path), force="mesh")
+    except Exception as err:  # trimesh raises many kinds for a file it cannot parse
+        raise GeometryError(f"tank.file: cannot read {path.name} as a surface mesh ({err})") from None
+    if len(mesh.faces) == 0:
+        raise GeometryError(f"tank.file: {path.name} holds no triangles")
+    if not mesh.is_watertight:
+        raise GeometryError(f"tank.file: the surface in {path.name} is not closed (not watertight): a tank must "
+                            "hold its water; close the holes in the mesh")
+    mesh = mesh.copy()
+    mesh.apply_scale(float(cfg.scale))
+    mesh.apply_translation(-mesh.bounds[0])
+    if mesh.volume < 0:
+        mesh.invert()  # inward-facing triangles: turn them so that the inside is the tank's
+    return MeshTank(mesh)
+
+
+def prismatic_tank(cfg) -> PrismaticTank:
+    """``[tank] shape = "prismatic"``: the chamfered section (``breadth`` × ``height`` with
+    ``chamfer_bottom``/``chamfer_top`` = [across, vertical] cuts, as the 2D "chamfered" tank)
+    extruded along x over ``width``."""
+    if cfg.breadth is None:
+        raise GeometryError("tank.breadth: a prismatic tank needs its breadth (the section's width, along y) [m]")
+    if not cfg.roof:
+        raise GeometryError("tank.roof: a prismatic tank is closed")
+    b, h = float(cfg.breadth), float(cfg.height)
+    (bw, bh), (tw, th) = cfg.chamfer_bottom, cfg.chamfer_top
+    if bw < 0 or bh < 0 or tw < 0 or th < 0 or 2 * max(bw, tw) >= b or bh + th >= h:
+        raise GeometryError("tank.chamfer_bottom: the chamfers must be ≥ 0 and leave a flat bottom, roof and sides")
+    verts = [(bw, 0.0), (b - bw, 0.0), (b, bh), (b, h - th), (b - tw, h), (tw, h), (0.0, h - th), (0.0, bh)]
+    section = [v for k, v in enumerate(verts) if k == 0 or v != verts[k - 1]]
+    if section[-1] == section[0]:
+        section.pop()
+    return PrismaticTank(np.array(section, float), float(cfg.width))
+
+
+def cylinder_tank(cfg) -> CylinderTank:
+    """``[tank] shape = "cylinder"``: a horizontal cylinder ``width`` long (along x) of
+    diameter ``height``, flat heads."""
+    if cfg.breadth is not None and abs(cfg.breadth - cfg.height) > 1e-12:
+        raise GeometryError("tank.breadth: a cylinder's breadth is its diameter, tank.height; leave breadth out")
+    if not cfg.roof:
+        raise GeometryError("tank.roof: a cylinder is closed")
+    return CylinderTank(float(cfg.height), float(cfg.width))
 
 
 def box_tank(cfg) -> BoxTank:
@@ -135,6 +428,49 @@ def box_wall_particles(tank: BoxTank, spacing: float, layers: int, first_offset:
         cut = plane if layer else ring
         slabs.append(np.column_stack([np.full(len(cut), x), cut]))
     return np.ascontiguousarray(np.concatenate(slabs))
+
+
+def solid_box_particles(lower, upper, spacing: float, layers: int, first_offset: float) -> np.ndarray:
+    """Wall particles (M, 3) of a solid box ``lower``–``upper`` (an obstacle): its lattice from
+    ``first_offset`` inside each face at ``spacing``, only the points within the wall layers'
+    depth (``first_offset + (layers − 1)·spacing``) of its surface; an axis thinner than the
+    offsets gets one coordinate, on its mid-plane (a plate thinner than its wall layers)."""
+    axes = []
+    for lo, hi in zip(lower, upper):
+        n = int(np.floor((hi - lo - 2.0 * first_offset) / spacing + 1e-9)) + 1
+        if n < 1:
+            axes.append(np.array([0.5 * (lo + hi)]))
+        else:
+            start = 0.5 * (lo + hi) - 0.5 * (n - 1) * spacing  # centred
+            axes.append(start + spacing * np.arange(n))
+    xx, yy, zz = np.meshgrid(*axes, indexing="ij")
+    pts = np.column_stack([xx.ravel(), yy.ravel(), zz.ravel()])
+    depth = np.min(np.minimum(pts - np.asarray(lower), np.asarray(upper) - pts), axis=1)
+    return np.ascontiguousarray(pts[depth <= first_offset + (layers - 1) * spacing + 1e-9 + 0.5 * spacing])
+
+
+def nearest_face(lower, upper, point) -> tuple[float, np.ndarray]:
+    """(distance, outward unit normal) of the face of the box ``lower``–``upper`` nearest to
+    ``point`` (on or outside the box: a transducer on an obstacle)."""
+    p = np.asarray(point, float)
+    gaps = np.concatenate([np.abs(p - np.asarray(lower)), np.abs(np.asarray(upper) - p)])
+    face = int(np.argmin(gaps))
+    normal = np.zeros(3)
+    normal[face % 3] = -1.0 if face < 3 else 1.0
+    return float(gaps[face]), normal
+
+
+def wall_normal(tank: BoxTank, obstacles, point) -> np.ndarray:
+    """The unit normal into the fluid of the solid surface nearest to ``point``: a tank face's
+    inward normal, or an obstacle face's outward one (``obstacles``: (lower, upper) pairs)."""
+    p = np.asarray(point, float)
+    best = float(np.min(np.abs(np.concatenate([p - tank.lower, tank.upper - p])[:5 + int(tank.roof)])))
+    normal = tank.inward_normal(p)
+    for lower, upper in obstacles:
+        distance, outward = nearest_face(lower, upper, p)
+        if distance < best:
+            best, normal = distance, outward
+    return normal
 
 
 def fill_boxes_3d(tank: BoxTank, fill) -> list[tuple[float, ...]]:

@@ -133,7 +133,7 @@ class SnapshotWriter:
             g.attrs["tank_angle"] = float(kinematics.theta)
             g.attrs["pivot"] = np.asarray(pivot, float)
             if kinematics.dim == 3:
-                g.attrs["tank_axis"] = int(kinematics.axis)
+                g.attrs["tank_angles"] = np.zeros(3) if kinematics.angles is None else np.asarray(kinematics.angles)
         order = np.argsort(particles.pid)
         g.create_dataset("x", data=particles.x[order])
         g.create_dataset("v", data=particles.v[order].astype(np.float32))
@@ -159,7 +159,7 @@ def read_snapshots(path: Path) -> list[dict]:
             g = f["snapshots"][name]
             item = {key: g[key][...] for key in g}
             item["time"] = float(g.attrs["time"])
-            for key in ("tank_offset", "tank_angle", "pivot", "tank_axis"):
+            for key in ("tank_offset", "tank_angle", "pivot", "tank_angles"):
                 if key in g.attrs:
                     item[key] = g.attrs[key]
             out.append(item)

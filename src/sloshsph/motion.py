@@ -14,8 +14,10 @@ a positive roll lowers the left wall.  Angles in the case file are in degrees, p
 degrees; amplitudes of translations in metres.
 
 In 3D (z up) the same laws move the tank along x (surge), y (sway) or z (heave), and turn it
-about one axis through the pivot: ``roll`` about x, ``pitch`` about y, ``yaw`` about z, each
-positive by the right-hand rule (:mod:`sloshsph.frames`; a positive pitch lowers the +x end).
+about the pivot: ``roll`` about x, ``pitch`` about y, ``yaw`` about z, each positive by the
+right-hand rule (a positive pitch lowers the +x end), composed as R = Rz(yaw)·Ry(pitch)·Rx(roll)
+(:mod:`sloshsph.frames`); ``six_dof`` sums sinusoids on any of the six, and a table may give
+all six columns.
 
 Registry (``[motion] type``): ``none``, ``sinusoid``, ``roll``, ``table`` and ``piecewise``
 (alias ``composite``: segments in time, each continuing from the state the previous one
@@ -77,11 +79,13 @@ class Motion:
 
     def sample(self, t: float) -> list[float]:
         """``x, y [m], theta [deg], vx, vy [m/s], omega [deg/s]`` at time t (motion.csv); in 3D
-        ``x, y, z, theta, vx, vy, vz, omega`` (θ about the motion's axis)."""
+        ``x, y, z [m], roll, pitch, yaw [deg], vx, vy, vz [m/s], wx, wy, wz [deg/s]`` (ω in the
+        laboratory frame)."""
         k = self.at(t)
         if k.dim == 3:
-            return [float(k.d[0]), float(k.d[1]), float(k.d[2]), math.degrees(k.theta), float(k.dv[0]),
-                    float(k.dv[1]), float(k.dv[2]), math.degrees(k.omega)]
+            angles = np.zeros(3) if k.angles is None else k.angles
+            return [*(float(v) for v in k.d), *(math.degrees(v) for v in angles), *(float(v) for v in k.dv),
+                    *(math.degrees(v) for v in k.angular_velocity())]
         return [float(k.d[0]), float(k.d[1]), math.degrees(k.theta), float(k.dv[0]), float(k.dv[1]),
                 math.degrees(k.omega)]
 
@@ -141,8 +145,13 @@ class Roll(Motion):
 
     def at(self, t: float) -> Kinematics:
         k = Kinematics.rest(self.dim)
-        k.axis = self.axis
-        k.theta, k.omega, k.alpha = ramped_sine(t, self.amplitude, self.period, self.phase, self.ramp)
+        f = ramped_sine(t, self.amplitude, self.period, self.phase, self.ramp)
+        if self.dim == 3:
+            values = np.zeros((3, 3))
+            values[:, self.axis] = f
+            k.set_angles(*values)
+        else:
+            k.theta, k.omega, k.alpha = f
         return k
 
 
@@ -159,11 +168,7 @@ class Table(Motion):
         if dim == 2 and (angles or "z" in columns):
             raise CaseError("motion.columns: z, roll, pitch and yaw are columns of a 3D case's table; use theta in 2D")
         if dim == 3 and "theta" in columns:
-            raise CaseError("motion.columns: in 3D name the angle column roll, pitch or yaw (the axis it turns about)")
-        if len(angles) > 1:
-            raise CaseError(f"motion.columns: {' and '.join(angles)}: a table turns the tank about one axis")
-        self.axis = {"roll": 0, "pitch": 1, "yaw": 2}[angles[0]] if angles else 2
-        self.angle = angles[0] if angles else "theta"
+            raise CaseError("motion.columns: in 3D name the angle columns roll, pitch, yaw (about x, y, z)")
         self.t0, self.t1 = float(times[0]), float(times[-1])
         self.splines = {name: CubicSpline(times, values, bc_type="natural")
                         for name, values in columns.items()}
@@ -183,8 +188,9 @@ class Table(Motion):
         k.d[1], k.dv[1], k.da[1] = self._eval("y", t)
         if self.dim == 3:
             k.d[2], k.dv[2], k.da[2] = self._eval("z", t)
-            k.axis = self.axis
-        th = self._eval(self.angle, t)
+            k.set_angles(*np.radians(np.array([self._eval(name, t) for name in ("roll", "pitch", "yaw")]).T))
+            return k
+        th = self._eval("theta", t)
         k.theta, k.omega, k.alpha = (math.radians(v) for v in th)
         return k
 
@@ -243,6 +249,41 @@ class Piecewise(Motion):
             if t < segment[1]:
                 return self._eval(segment, t)
         return self._eval(self.segments[-1], t)  # the last segment goes on
+
+
+DOFS = {"surge": 0, "sway": 1, "heave": 2, "roll": 3, "pitch": 4, "yaw": 5}
+
+
+class SixDof(Motion):
+    """3D: a sum of sinusoids ``A·r(t)·sin(2πt/T + φ)``, each on one of the six degrees of
+    freedom (surge, sway, heave [m]; roll, pitch, yaw [deg]), the angles composed as
+    R = Rz(yaw)·Ry(pitch)·Rx(roll) (:mod:`sloshsph.frames`)."""
+
+    def __init__(self, components: list[tuple[int, float, float, float, float]]):
+        self.components = components  # (dof, amplitude [m or rad], period, phase [rad], ramp)
+        self.dim = 3
+
+    def at(self, t: float) -> Kinematics:
+        k = Kinematics.rest(3)
+        values = np.zeros((3, 6))
+        for dof, amplitude, period, phase, ramp in self.components:
+            values[:, dof] += ramped_sine(t, amplitude, period, phase, ramp)
+        k.d[:], k.dv[:], k.da[:] = values[:, :3]
+        k.set_angles(*values[:, 3:])
+        return k
+
+
+def _six_dof(cfg, source_dir: str, gravity=None) -> SixDof:
+    if _dim(gravity) != 3:
+        raise CaseError('motion.type: "six_dof" moves a 3D tank; a 2D tank has sinusoid and roll')
+    if not cfg.components:
+        raise CaseError("motion.components: a six_dof motion needs at least one component")
+    parts = []
+    for c in cfg.components:
+        dof = DOFS[c.dof]
+        amplitude = math.radians(c.amplitude) if dof >= 3 else c.amplitude
+        parts.append((dof, amplitude, c.period, math.radians(c.phase), c.ramp))
+    return SixDof(parts)
 
 
 def build_motion(case) -> Motion:
@@ -344,6 +385,7 @@ MOTIONS = {
     "yaw": lambda cfg, source_dir, gravity: _rotation("yaw", cfg.amplitude, cfg.period, cfg.phase, cfg.ramp,
                                                       _dim(gravity), "motion.type"),
     "table": _table,
+    "six_dof": _six_dof,
     "piecewise": _piecewise,
     "composite": _piecewise,
 }

@@ -17,6 +17,7 @@ from .frames import Kinematics, transform  # noqa: E402
 from .io import read_probes_csv, read_snapshots  # noqa: E402
 from .probes import impacts  # noqa: E402
 from .reference import probe_references  # noqa: E402
+from .setup import obstacle_boxes  # noqa: E402
 
 
 def pressure_scale(case) -> tuple[float, float]:
@@ -100,14 +101,17 @@ def plot_snapshots_3d(path: Path, snapshots: list[dict], case, outline=None, cou
         vmin, vmax, cmap, label = 0.0, speed_scale(case), "viridis", "speed |v| [m/s]"
     else:
         (vmin, vmax), cmap, label = pressure_scale(case), "jet", "pressure [Pa]"
-    length, breadth, height = case.derived.tank.upper
+    tank = case.derived.tank
+    length, breadth, height = tank.upper - tank.lower
     dx = case.particles.dx
-    section = np.array([[0.0, 0.5 * breadth, 0.0], [length, 0.5 * breadth, 0.0], [length, 0.5 * breadth, height],
-                        [0.0, 0.5 * breadth, height], [0.0, 0.5 * breadth, 0.0]])
+    section = tank.slice_outline(float(tank.lower[1]) + 0.5 * breadth)
     panels = len(picks) + 1
     aspect = length / height
+    ncol = panels if aspect < 1.6 else 2  # wide tanks: two panels a row
+    nrow = int(np.ceil(panels / ncol))
     panel_w = 3.4 * max(min(aspect, 2.5), 0.7)
-    fig = plt.figure(figsize=(panel_w * panels + 1.4, 3.6), constrained_layout=True)
+    fig = plt.figure(figsize=(panel_w * ncol + 1.4, 3.6 * nrow if ncol == panels else (panel_w / aspect + 1.2) * nrow),
+                     constrained_layout=True)
     size = float(np.clip(8.0e3 * dx ** 2 / (length * height) * panel_w, 0.5, 30.0))
 
     def values_of(snap, mask):
@@ -116,28 +120,39 @@ def plot_snapshots_3d(path: Path, snapshots: list[dict], case, outline=None, cou
     sc = None
     for n, k in enumerate(picks):
         snap = snapshots[k]
-        ax = fig.add_subplot(1, panels, n + 1)
+        ax = fig.add_subplot(nrow, ncol, n + 1)
         closed = section
         kin = None
         if "tank_offset" in snap:
             kin = Kinematics.of_snapshot(snap)
             closed = transform(section, kin, np.asarray(snap["pivot"]))
-        mid = np.asarray(closed[:4, 1]).mean()
+        mid = float(np.asarray(closed[:-1, 1]).mean())
         fluid = (snap["kind"] == 0) & (np.abs(snap["x"][:, 1] - mid) < dx)
         sc = ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 2], s=size, c=values_of(snap, fluid), cmap=cmap,
                         vmin=vmin, vmax=vmax, linewidths=0)
         ax.plot(closed[:, 0], closed[:, 2], color="k", lw=0.6)
+        for lo, hi in obstacle_boxes(case):  # the obstacles' sections in the slice
+            if lo[1] <= 0.5 * breadth <= hi[1]:
+                box = np.array([[lo[0], 0.5 * breadth, lo[2]], [hi[0], 0.5 * breadth, lo[2]],
+                                [hi[0], 0.5 * breadth, hi[2]], [lo[0], 0.5 * breadth, hi[2]],
+                                [lo[0], 0.5 * breadth, lo[2]]])
+                if kin is not None:
+                    box = transform(box, kin, np.asarray(snap["pivot"]))
+                ax.fill(box[:, 0], box[:, 2], color="0.6", lw=0.6, ec="k")
         ax.set_aspect("equal")
         ax.set_title(f"t = {snap['time']:.3f} s, slice y = {mid:.3g} m", fontsize=9)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("z [m]")
     snap = snapshots[picks[-1]]
-    ax = fig.add_subplot(1, panels, panels, projection="3d")
+    ax = fig.add_subplot(nrow, ncol, panels, projection="3d")
     fluid = np.nonzero(snap["kind"] == 0)[0]
     fluid = fluid[::max(1, len(fluid) // 20000)]
     ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 1], snap["x"][fluid, 2], s=1.0, c=values_of(snap, fluid),
                cmap=cmap, vmin=vmin, vmax=vmax, linewidths=0)
     ax.set_box_aspect((length, breadth, height))
+    ax.set_xlim(tank.lower[0], tank.upper[0])  # the whole tank, not only where the fluid is
+    ax.set_ylim(tank.lower[1], tank.upper[1])
+    ax.set_zlim(tank.lower[2], tank.upper[2])
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.set_zlabel("z")
@@ -425,6 +440,8 @@ def _heat_maps(path, study, done, values, metrics) -> None:
 # --------------------------------------------------------------------------------------------
 # a run's figures
 MOTION_PANELS = (("x", "sway x [mm]", 1e3), ("y", "heave y [mm]", 1e3), ("theta", "roll θ [deg]", 1.0))
+MOTION_PANELS_3D = (("x", "surge x [mm]", 1e3), ("y", "sway y [mm]", 1e3), ("z", "heave z [mm]", 1e3),
+                    ("roll", "roll [deg]", 1.0), ("pitch", "pitch [deg]", 1.0), ("yaw", "yaw [deg]", 1.0))
 
 
 def plot_motion(path: Path, motion: dict[str, np.ndarray], case) -> bool:
@@ -432,7 +449,7 @@ def plot_motion(path: Path, motion: dict[str, np.ndarray], case) -> bool:
     that moves (for a structure the liquid moves, its solved response); False (nothing
     written) when the tank does not move."""
     t = motion.get("time", np.zeros(0))
-    panels = [(k, label, scale) for k, label, scale in MOTION_PANELS
+    panels = [(k, label, scale) for k, label, scale in (MOTION_PANELS if "theta" in motion else MOTION_PANELS_3D)
               if k in motion and len(t) and np.any(motion[k] != 0.0)]
     if not panels:
         return False

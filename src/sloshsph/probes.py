@@ -23,6 +23,8 @@ from numba import njit
 
 from .frames import tank_frame_point
 from .kernels import kernel_w_dw
+from .geometry3d import wall_normal
+from .setup import body_names, obstacle_boxes
 from .neighbors import block_slice, block_slices, cell_index
 from .state import FLUID
 from .vectors import row, vadd, vdiv, vdot, vscale, vsub
@@ -141,7 +143,8 @@ class ProbeSet:
             if probe.type == "pressure":
                 offset = h if probe.offset == "auto" else float(probe.offset)
                 point = np.asarray(probe.position, float)
-                normal = engine.tank.inward_normal(point)
+                normal = engine.tank.inward_normal(point) if engine.params.dim == 2 else \
+                    wall_normal(engine.tank, obstacle_boxes(engine.case), point)
                 centre = point + offset * normal
                 points.extend(face_points(centre, normal, probe.diameter))
         self.dim = engine.params.dim
@@ -227,12 +230,10 @@ class ForceSet:
 
     def __init__(self, engine):
         self.engine = engine
-        self.count = 1 + len(engine.case.baffle)
-        self.names = []
+        labels = body_names(engine.case)
+        self.count = len(labels)
         parts = ("fx", "fy", "mz") if engine.params.dim == 2 else ("fx", "fy", "fz", "mx", "my", "mz")
-        for body in range(self.count):
-            label = "tank" if body == 0 else f"baffle{body - 1}"
-            self.names += [f"{label}_{part}" for part in parts]
+        self.names = [f"{label}_{part}" for label in labels for part in parts]
         self._force = np.zeros((engine.particles.n, engine.particles.dim))
 
     def sample(self) -> list[float]:

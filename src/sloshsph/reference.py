@@ -79,6 +79,21 @@ def spheric10_peaks() -> dict[str, np.ndarray]:
             "min": data[:, 4] * 100.0, "max": data[:, 5] * 100.0}
 
 
+def kleefsman_pressure(sensor: str, rho: float = 1000.0, H: float = 0.55) -> tuple[np.ndarray, np.ndarray]:
+    """Kleefsman et al. (2005), SPHERIC 2: measured pressure on the box, sensor ``"P1"`` or
+    ``"P3"``, as (t [s], p [Pa]) from t·sqrt(g/H) and p/(ρgH), H = 0.55 m the column height."""
+    _, data = load(f"damBreak3D_Kleefsman2005_pressure_{sensor}_pysph")
+    data = data[np.argsort(data[:, 0], kind="stable")]
+    return data[:, 0] * math.sqrt(H / G), data[:, 1] * rho * G * H
+
+
+def kleefsman_heights() -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Kleefsman et al. (2005), SPHERIC 2: measured water heights, gauge name (published
+    numbering H1–H4) → (t [s], h [m])."""
+    names, data = load("damBreak3D_Kleefsman2005_water_heights_lethe")
+    return {name: (data[:, 0], data[:, k]) for k, name in enumerate(names) if k > 0}
+
+
 def probe_references(case) -> dict:
     """Reference curves for a built-in case's probes: name → (t, value, label)."""
     name = case.case.name
@@ -92,6 +107,12 @@ def probe_references(case) -> dict:
             series = lobovsky_sensor(k, rho=case.fluid.density)
             refs[f"sensor{k}"] = (series[0], series[2] if k == 2 else series[1],
                                   f"Lobovsky et al. (2014) sensor {k}" + (" median" if k == 2 else ""))
+    elif name == "kleefsman-2005":
+        for sensor in ("P1", "P3"):
+            t, p = kleefsman_pressure(sensor, rho=case.fluid.density)
+            refs[sensor] = (t, p, f"Kleefsman et al. (2005) {sensor}")
+        for gauge, (t, height) in kleefsman_heights().items():
+            refs[gauge] = (t, height, f"Kleefsman et al. (2005) {gauge}")
     return refs
 
 

@@ -48,7 +48,9 @@ def write_report(out: Path) -> Path:
     if summary.get("loads_from") is not None:
         rows.append(("loads counted from", f"t = {summary['loads_from']:.4g} s (the start-up rings before)"))
     motion = [f"{label} {summary[key] * scale:.4g} {unit}" for key, label, scale, unit in
-              (("max_abs_x", "|x|", 1e3, "mm"), ("max_abs_y", "|y|", 1e3, "mm"), ("max_abs_theta", "|θ|", 1.0, "°"))
+              (("max_abs_x", "|x|", 1e3, "mm"), ("max_abs_y", "|y|", 1e3, "mm"), ("max_abs_z", "|z|", 1e3, "mm"),
+               ("max_abs_theta", "|θ|", 1.0, "°"), ("max_abs_roll", "|roll|", 1.0, "°"),
+               ("max_abs_pitch", "|pitch|", 1.0, "°"), ("max_abs_yaw", "|yaw|", 1.0, "°"))
               if summary.get(key)]
     if motion:
         what = "structure's response" if options.get("motion", {}).get("type") == "structure" else "tank's motion"

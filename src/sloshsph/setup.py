@@ -23,7 +23,7 @@ from . import config
 from .boundaries import BOUNDARIES, WallPlacement, WallScales, WallTreatment
 from .errors import CaseError, GeometryError
 from .geometry import Tank, baffle_polygon, build_tank, fill_boxes, wall_particles
-from .geometry3d import box_wall_particles, fill_boxes_3d
+from .geometry3d import fill_boxes_3d
 from .kernels import KERNELS, Kernel
 from .frames import transform
 from .motion import Motion, Table, build_motion
@@ -95,10 +95,23 @@ def gravity_vector(fluid, dim: int = 2) -> tuple[float, ...]:
     return (0.0,) * (dim - 1) + (-float(fluid.gravity),)
 
 
+def body_names(case) -> list[str]:
+    """The solids whose loads are reported, in body order: ``tank`` (0), ``baffle<k>`` (k + 1),
+    then the 3D ``obstacle<k>``."""
+    return ["tank", *(f"baffle{k}" for k in range(len(case.baffle))),
+            *(f"obstacle{k}" for k in range(len(case.obstacle)))]
+
+
+def obstacle_boxes(case) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The 3D obstacles as (lower, upper) corners [m] in the tank frame."""
+    return [(np.array([b.x[0], b.y[0], b.z[0]], float), np.array([b.x[1], b.y[1], b.z[1]], float))
+            for b in case.obstacle]
+
+
 def derive(case: config.Case) -> Parameters:
     """The :class:`Parameters` of a case (a :class:`~sloshsph.errors.CaseError` where they
     cannot be derived, e.g. no sound speed without gravity or lid motion)."""
-    tank = build_tank(case.tank)
+    tank = build_tank(case.tank, case.case.source_dir)
     dim = tank.dim
     boxes = tuple(fill_boxes(tank, case.fill) if dim == 2 else fill_boxes_3d(tank, case.fill))
     height = max((box[-1] for box in boxes), default=0.0)
@@ -193,13 +206,15 @@ def resolve_case(source: str | Path | dict, overrides: list | None = None, dx: f
 def check_geometry(case: Case) -> None:
     """Reject impossible geometry and an unstable fixed Δt with a message naming the key."""
     try:
-        tank = build_tank(case.tank)
+        tank = build_tank(case.tank, case.case.source_dir)
     except GeometryError as err:
         raise CaseError(str(err)) from None
     if tank.dim == 3:
         check_geometry_3d(case, tank)
         check_time_and_motion(case)
         return
+    if case.obstacle:
+        raise CaseError("obstacle: obstacles are boxes of a 3D tank; a 2D tank's solids are [[baffle]]")
     if case.tank.breadth is not None:
         raise CaseError(f'tank.breadth: only a 3D tank (shape = "box") has a breadth; a {case.tank.shape!r} '
                         "tank is 2D")
@@ -263,7 +278,12 @@ def check_geometry_3d(case: Case, tank) -> None:
     if not case.fill:
         raise CaseError("fill: the case has no fluid; add a [[fill]] block")
     if case.baffle:
-        raise CaseError("baffle: baffles are 2D only for now; a 3D box tank has none")
+        raise CaseError("baffle: a 3D tank's baffles and obstacles are [[obstacle]] boxes (x, y, z ranges)")
+    for index, box in enumerate(case.obstacle):
+        lo, hi = np.array([box.x[0], box.y[0], box.z[0]]), np.array([box.x[1], box.y[1], box.z[1]])
+        if np.any(lo < -1e-9) or np.any(hi > size + 1e-9):
+            raise CaseError(f"obstacle.{index}: the box reaches outside the tank (0..{size[0]:g}, 0..{size[1]:g}, "
+                            f"0..{size[2]:g} m)")
     if case.tank.lid_velocity:
         raise CaseError("tank.lid_velocity: a sliding lid is 2D only")
     if case.motion.type == "structure":
@@ -536,7 +556,7 @@ def _estimate_3d(case: Case, threads: int) -> Estimate:
     for box in d.fill_boxes:
         extent = [max(0.0, min(box[2 * a + 1], size[a]) - max(box[2 * a], 0.0)) for a in range(3)]
         volume += extent[0] * extent[1] * extent[2]
-    walls = len(box_wall_particles(d.tank, d.walls.spacing, d.walls.layers, d.walls.first_offset))
+    walls = len(d.tank.wall_particles(d.walls.spacing, d.walls.layers, d.walls.first_offset))
     fluid = volume / dx ** 3
     radius = d.kernel.support * max(d.h, d.walls.h)
     lower, upper = sweep_box(case, build_motion(case), grid_margin(case, radius))

@@ -39,7 +39,8 @@ from .state import FLUID, Particles
 
 
 MOTION_COLUMNS = ("x", "y", "theta", "vx", "vy", "omega")  # motion.csv: m, m, deg, m/s, m/s, deg/s
-MOTION_COLUMNS_3D = ("x", "y", "z", "theta", "vx", "vy", "vz", "omega")  # 3D: θ about the motion's axis
+# 3D: m, deg (roll, pitch, yaw), m/s, deg/s (ω in the laboratory frame)
+MOTION_COLUMNS_3D = ("x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "wx", "wy", "wz")
 
 
 def motion_columns(dim: int) -> tuple[str, ...]:

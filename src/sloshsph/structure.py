@@ -346,18 +346,25 @@ def body_totals(x, load, kind, body, bodies, px, py):
     return out
 
 
+@njit(cache=True, error_model="numpy")
 def body_totals_3d(x, load, kind, body, bodies, pivot):
     """The 3D :func:`body_totals`: per body the force (Fx, Fy, Fz) [N] and the moment
-    (Mx, My, Mz) = Σ (x_i − P) × F_i [N·m] about ``pivot`` (3,), shape (bodies, 6)."""
-    wall = kind != FLUID
+    (Mx, My, Mz) = Σ (x_i − P) × F_i [N·m] about ``pivot`` (3,), shape (bodies, 6), summed in
+    particle order (the same sums at every run: a NumPy reduction's rounding follows the
+    arrays' alignment)."""
     out = np.zeros((bodies, 6))
-    arm = x[wall] - np.asarray(pivot, float)
-    force = load[wall]
-    moment = np.cross(arm, force)
-    for b in range(bodies):
-        mine = body[wall] == b
-        out[b, :3] = force[mine].sum(axis=0)
-        out[b, 3:] = moment[mine].sum(axis=0)
+    for i in range(x.shape[0]):
+        if kind[i] == FLUID:
+            continue
+        b = body[i]
+        rx, ry, rz = x[i, 0] - pivot[0], x[i, 1] - pivot[1], x[i, 2] - pivot[2]
+        fx, fy, fz = load[i, 0], load[i, 1], load[i, 2]
+        out[b, 0] += fx
+        out[b, 1] += fy
+        out[b, 2] += fz
+        out[b, 3] += ry * fz - rz * fy
+        out[b, 4] += rz * fx - rx * fz
+        out[b, 5] += rx * fy - ry * fx
     return out
 
 

@@ -61,7 +61,7 @@ def motion_summary(sim, loads_from: float) -> dict:
     data = motion_series(sim)
     keep = data["time"] >= loads_from - 1e-12
     out = {f"max_abs_{name}": float(np.max(np.abs(data[name][keep]))) if keep.any() else None
-           for name in ("x", "y", "theta") + (("z",) if "z" in data else ())}
+           for name in (("x", "y", "theta") if "theta" in data else ("x", "y", "z", "roll", "pitch", "yaw"))}
     motion = sim.parts.engine.motion
     if motion.coupled and motion.free_decay():
         moved = [dof for dof in motion.dofs if dof.initial or dof.initial_velocity] or motion.dofs

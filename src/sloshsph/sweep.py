@@ -74,7 +74,7 @@ from .config import load_case_dict, set_path
 from .errors import CaseError, RunFailed, StudyError
 from .io import atomic_write_text
 from .plots import plot_study
-from .setup import resolve_case
+from .setup import body_names, resolve_case
 
 
 # metric groups → how to read them from a finished run (see the module docstring)
@@ -245,7 +245,7 @@ def expand_metrics(requested: Any, cases: list) -> list[str]:
                 available["max_elevation"].add(probe.name)
                 available["max_rise"].add(probe.name)
         if case.output.forces:
-            available["max_force"].update(["tank", *(f"baffle{k}" for k in range(len(case.baffle)))])
+            available["max_force"].update(body_names(case))
     ordered = {g: _ordered(cases, g, available[g]) for g in available}
     columns: list[str] = []
     for name in requested:
@@ -272,7 +272,7 @@ def _ordered(cases, group, names):
     seen = []
     for case in cases:
         if group == "max_force":
-            items = ["tank", *(f"baffle{k}" for k in range(len(case.baffle)))] if case.output.forces else []
+            items = body_names(case) if case.output.forces else []
         else:
             kind = "elevation" if group in ("max_elevation", "max_rise") else "pressure"
             items = [p.name for p in case.probe if p.type == kind]
@@ -316,8 +316,10 @@ def metrics_of(result, columns: list[str], start: float = 0.0) -> dict[str, floa
             value = float(np.max(series[window]) - series[0])
         elif group == "max_force" and result.force_series:
             fx, fy = result.force_series.get(f"{item}_fx"), result.force_series.get(f"{item}_fy")
+            fz = result.force_series.get(f"{item}_fz")  # 3D
             if fx is not None and len(fx) and window.any():
-                value = float(np.max(np.hypot(fx, fy)[window]))
+                size = np.hypot(fx, fy) if fz is None else np.sqrt(fx * fx + fy * fy + fz * fz)
+                value = float(np.max(size[window]))
         out[column] = math.nan if value is None else float(value)
     return out
 

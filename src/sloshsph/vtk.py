@@ -15,6 +15,8 @@ import numpy as np
 
 from .frames import Kinematics, transform
 from .geometry import baffle_polygon
+from .geometry3d import box_faces
+from .setup import obstacle_boxes
 from .io import atomic_write_text, read_snapshots
 
 
@@ -129,8 +131,8 @@ def write_vtk(out: Path, case, snapshots: list[dict] | None = None) -> Path | No
 
 def _write_vtk_3d(out: Path, folder: Path, case, snapshots: list[dict]) -> Path:
     """:func:`write_vtk` of a 3D case: the particles as in 2D (their three coordinates), the
-    tank's wall faces as polygons (``vtk/tank_NNNNNN.vtp``, series ``tank.pvd``)."""
-    faces = case.derived.tank.faces()
+    tank's wall faces and its obstacles' as polygons (``vtk/tank_NNNNNN.vtp``, series ``tank.pvd``)."""
+    faces = case.derived.tank.faces() + [f for lo, hi in obstacle_boxes(case) for f in box_faces(lo, hi)]
     particles, frames = [], []
     for k, snap in enumerate(snapshots):
         x = snap["x"]
@@ -140,7 +142,8 @@ def _write_vtk_3d(out: Path, folder: Path, case, snapshots: list[dict]) -> Path:
         name = f"particles_{k:06d}.vtp"
         atomic_write_text(folder / name, _polydata(np.asarray(x, float), data, verts=True))
         corners = to_lab(np.vstack(faces), snap)
-        polys = [np.arange(4 * f, 4 * f + 4) for f in range(len(faces))]
+        starts = np.cumsum([0] + [len(f) for f in faces[:-1]])
+        polys = [np.arange(start, start + len(f)) for start, f in zip(starts, faces)]
         tname = f"tank_{k:06d}.vtp"
         atomic_write_text(folder / tname, _polydata(corners, {}, polys=polys))
         particles.append((snap["time"], f"vtk/{name}"))

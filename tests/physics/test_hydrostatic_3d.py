@@ -7,6 +7,7 @@ Reference: hydrostatics (for the zero-pressure walls: the column stands, see the
 lattice's release rings at the acoustic period 4H/c0 ≈ 0.04 s, far shorter than the window).
 """
 
+import numpy as np
 import pytest
 
 from sloshsph.api import run
@@ -38,3 +39,28 @@ def test_3d_hydrostatic_pressure_with_every_wall_treatment(walls):
     # the free surface stays where it was (within one particle spacing)
     surface = result.series["surface"][t >= case.time.end - 0.3].mean()
     assert abs(surface - case.fill[0].depth) < case.particles.dx, surface
+
+
+@pytest.mark.parametrize("shape", ["prismatic", "cylinder"])
+def test_the_other_3d_shapes_hold_a_hydrostatic_column(shape):
+    """A chamfered prismatic tank and a horizontal cylinder at rest: the fluid particles'
+    pressure away from the surface (> 0.05 m below it) is ρ0·g·(η − z) within 3 % on average,
+    η the settled surface (the 99.5th percentile of the heights plus dx/2), and no particle leaks.
+    The particles are judged, not a transducer: next to the cylinder's curved (lattice-stepped)
+    bottom the transducer's interpolation reads 10–17 % high at dx = 0.02 m (noted in the README)."""
+    shapes = {"prismatic": ["tank.shape='prismatic'", "tank.chamfer_bottom=[0.05, 0.05]",
+                            "tank.chamfer_top=[0.05, 0.05]"],
+              "cylinder": ["tank.shape='cylinder'", "tank.height=0.3", "tank.breadth=0.3", "fill.0.depth=0.15",
+                           "probe.0.position=[0.2, 0.15, 0.0]", "probe.1.position=[0.0, 0.15, 0.1]",
+                           "probe.2.y=0.15"]}
+    case = resolve_case("hydrostatic-3d", shapes[shape] + ["time.end=0.6", "output.snapshots=false",
+                                                           "output.plots=false"])
+    result = run(case, None, progress=False)
+    assert result.summary["leaked_particles"] == 0
+    s = result.engine.particles
+    fluid = s.kind == 0
+    z, p = s.x[fluid, 2], s.p[fluid]
+    surface = np.percentile(z, 99.5) + 0.5 * case.particles.dx
+    deep = z < surface - 0.05
+    ratio = np.mean(p[deep] / (case.fluid.density * 9.81 * (surface - z[deep])))
+    assert abs(ratio - 1.0) < 0.03, ratio

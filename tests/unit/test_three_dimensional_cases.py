@@ -53,17 +53,18 @@ def test_the_3d_case_builds_its_fluid_and_walls():
     assert s.rho[deepest] > 1000.0 and np.all(s.rho[fluid] >= 1000.0)
 
 
-@pytest.mark.parametrize("axis", [0, 1, 2])
-def test_the_3d_placement_is_a_rigid_rotation(axis):
+@pytest.mark.parametrize("angles", [(0.3, 0.0, 0.0), (0.0, 0.3, 0.0), (0.0, 0.0, 0.3), (0.2, -0.15, 0.4)],
+                         ids=["roll", "pitch", "yaw", "all three"])
+def test_the_3d_placement_is_a_rigid_motion(angles):
     """place_rigid_3d = P + d + R(X − P) from the NumPy transform, the velocity ω × r + d',
-    the acceleration α × r + ω × (ω × r) + d'', and the distances between wall points kept
+    the acceleration dω/dt × r + ω × (ω × r) + d'', and the distances between wall points kept
     to round-off."""
-    rng = np.random.default_rng(axis)
+    rng = np.random.default_rng(7)
     x_tank = rng.uniform(0, 1, (50, 3))
     kind = np.full(50, WALL, np.int8)
     pivot = np.array([0.5, 0.2, 0.1])
-    k = Kinematics(np.array([0.01, -0.02, 0.03]), np.array([0.1, 0.2, -0.3]), np.array([1.0, -2.0, 0.5]),
-                   theta=0.3, omega=-0.7, alpha=2.0, axis=axis)
+    k = Kinematics(np.array([0.01, -0.02, 0.03]), np.array([0.1, 0.2, -0.3]), np.array([1.0, -2.0, 0.5]))
+    k.set_angles(angles, [-0.7, 0.4, 0.2], [2.0, -1.0, 0.5])
     x, v, acc = np.zeros((50, 3)), np.zeros((50, 3)), np.zeros((50, 3))
     place_rigid_3d(x, v, acc, x_tank, np.zeros((0, 3)), kind, False, pivot, k.d, k.dv, k.da, k.rotation(),
                    k.angular_velocity(), k.angular_acceleration())
@@ -76,11 +77,29 @@ def test_the_3d_placement_is_a_rigid_rotation(axis):
     d0 = np.linalg.norm(x_tank[:, None] - x_tank[None], axis=2)
     d1 = np.linalg.norm(x[:, None] - x[None], axis=2)
     assert np.max(np.abs(d1 - d0)) < 1e-14
-    # the right-hand rule: about x, y turns towards z; about y, z towards x; about z, x towards y
-    a, b = (axis + 1) % 3, (axis + 2) % 3
-    e = np.zeros(3)
-    e[a] = 1.0
-    assert axis_rotation(axis, 0.0, 1.0) @ e == pytest.approx(np.eye(3)[b])
+
+
+def test_the_euler_angular_velocity_and_acceleration_are_the_rotations_derivatives():
+    """ω× = Ṙ·Rᵀ and dω/dt by central differences along a smooth angle history (1e-6 of the
+    values, the differences' truncation), and the right-hand rule of each axis."""
+    from sloshsph.frames import euler_pose
+
+    def history(t):
+        a = np.array([0.2 * np.sin(1.3 * t), -0.15 * np.sin(0.7 * t + 0.4), 0.4 * np.sin(0.9 * t + 1.0)])
+        da = np.array([0.26 * np.cos(1.3 * t), -0.105 * np.cos(0.7 * t + 0.4), 0.36 * np.cos(0.9 * t + 1.0)])
+        dda = np.array([-0.338 * np.sin(1.3 * t), 0.0735 * np.sin(0.7 * t + 0.4), -0.324 * np.sin(0.9 * t + 1.0)])
+        return a, da, dda
+
+    t, e = 0.8, 1e-5
+    rot, w, wdot = euler_pose(*history(t))
+    rdot = (euler_pose(*history(t + e))[0] - euler_pose(*history(t - e))[0]) / (2 * e)
+    skew = rdot @ rot.T
+    np.testing.assert_allclose([skew[2, 1], skew[0, 2], skew[1, 0]], w, atol=1e-8)
+    wdot_fd = (euler_pose(*history(t + e))[1] - euler_pose(*history(t - e))[1]) / (2 * e)
+    np.testing.assert_allclose(wdot, wdot_fd, atol=1e-8)
+    for axis in range(3):
+        a, b = (axis + 1) % 3, (axis + 2) % 3
+        assert axis_rotation(axis, 0.0, 1.0) @ np.eye(3)[a] == pytest.approx(np.eye(3)[b])
 
 
 def test_a_pitching_tank_carries_its_walls_and_probes():
@@ -95,7 +114,8 @@ def test_a_pitching_tank_carries_its_walls_and_probes():
     for t in (0.1, 0.37, 0.8):
         engine.place_walls(t)
         k = engine.motion.at(t)
-        assert k.axis == 1 and k.theta == pytest.approx(math.radians(4.0) * math.sin(2 * math.pi * t / 1.5))
+        assert k.angles[0] == k.angles[2] == 0.0
+        assert k.angles[1] == pytest.approx(math.radians(4.0) * math.sin(2 * math.pi * t / 1.5))
         np.testing.assert_allclose(s.x[walls], transform(x0, k, engine.pivot), atol=1e-14)
         np.testing.assert_allclose(engine.to_tank_frame(s.x[walls]), x0, atol=1e-14)
     # a positive pitch lowers the +x end (right-hand rule about y)
@@ -130,6 +150,10 @@ def test_3d_keys_in_a_2d_case_are_refused():
         resolve_case("dam-break-koshizuka", ["fill.0.z=[0.0, 0.1]"])
     with pytest.raises(CaseError, match=r"^motion\.type"):
         resolve_case("hydrostatic", ["motion.type='pitch'"])
+    with pytest.raises(CaseError, match=r"^obstacle"):
+        resolve_case("hydrostatic", ["obstacle=[{x = [0.1, 0.2], y = [0.0, 0.1], z = [0.0, 0.1]}]"])
+    with pytest.raises(CaseError, match=r"^obstacle\.0"):
+        resolve_case("hydrostatic-3d", ["obstacle=[{x = [0.1, 0.2], y = [0.0, 0.1], z = [0.0, 0.5]}]"])
 
 
 def test_a_bad_3d_case_is_one_line_and_exit_2(tmp_path):
@@ -137,3 +161,130 @@ def test_a_bad_3d_case_is_one_line_and_exit_2(tmp_path):
     assert result.returncode == 2 and "Traceback" not in result.stderr + result.stdout
     lines = [line for line in result.stderr.strip().splitlines() if line.strip()]
     assert len(lines) == 1 and "fill.0.depth" in lines[0]
+
+
+def test_an_obstacle_is_a_shell_of_wall_particles_and_its_faces_face_the_fluid():
+    from sloshsph.geometry3d import solid_box_particles, wall_normal
+
+    lo, hi = np.array([0.2, 0.1, 0.0]), np.array([0.3, 0.3, 0.1])
+    pts = solid_box_particles(lo, hi, 0.01, 3, 0.005)
+    assert np.all((pts > lo) & (pts < hi))
+    depth = np.min(np.minimum(pts - lo, hi - pts), axis=1)
+    assert depth.min() >= 0.005 - 1e-12 and depth.max() <= 0.005 + 2 * 0.01 + 1e-9
+    # a plate thinner than its layers is one sheet on its mid-plane
+    plate = solid_box_particles(np.array([0.2, 0.0, 0.0]), np.array([0.204, 0.2, 0.1]), 0.01, 3, 0.005)
+    assert np.allclose(plate[:, 0], 0.202)
+    tank = BoxTank(np.array([1.0, 0.4, 0.5]), roof=False)
+    assert wall_normal(tank, [(lo, hi)], [0.2, 0.2, 0.05]) == pytest.approx([-1.0, 0.0, 0.0])  # the face towards −x
+    assert wall_normal(tank, [(lo, hi)], [0.25, 0.2, 0.1]) == pytest.approx([0.0, 0.0, 1.0])  # its top
+    assert wall_normal(tank, [(lo, hi)], [1.0, 0.2, 0.05]) == pytest.approx([-1.0, 0.0, 0.0])  # the tank's end
+
+
+def test_a_case_with_an_obstacle_reports_its_load_as_a_body():
+    case = resolve_case("kleefsman-2005", ["particles.dx=0.05"])
+    engine = Engine(case)
+    s = engine.particles
+    assert set(np.unique(s.body[s.kind == WALL])) == {0, 1}
+    lo, hi = np.array([2.3955, 0.2985, 0.0]), np.array([2.5565, 0.7015, 0.161])
+    fluid = s.x[s.kind == 0]
+    assert not np.any(np.all((fluid > lo) & (fluid < hi), axis=1))
+    from sloshsph.probes import ForceSet, ProbeSet
+
+    assert ForceSet(engine).names[6:] == ["obstacle0_fx", "obstacle0_fy", "obstacle0_fz", "obstacle0_mx",
+                                          "obstacle0_my", "obstacle0_mz"]
+    probes = ProbeSet(engine)
+    # P1's sampling point lies one h in front of the box face, towards the water (−x)
+    assert probes.pressure_points_tank[0] == pytest.approx([2.3955 - case.derived.h, 0.5, 0.021])
+
+
+@pytest.mark.parametrize("mode", [(1, 0), (0, 1), (1, 1)])
+def test_the_3d_mode_start_is_the_linear_modes_velocity(mode):
+    """Faltinsen & Timokha's potential: divergence-free (central differences, 1e-6 of its
+    gradients) and the surface rising at a·ω·cos(kx x)·cos(ky y) with ω² = g·k·tanh(k·h)."""
+    from types import SimpleNamespace
+
+    from sloshsph.analytic import box_natural_frequency
+    from sloshsph.geometry3d import mode_velocity_3d
+
+    L, B, h, a = 0.4, 0.25, 0.1, 0.002
+    block = SimpleNamespace(depth=h, wave_amplitude=a, wave_start="velocity", wave_mode=mode[0], wave_mode_y=mode[1])
+    velocity = mode_velocity_3d(block, (0.0, L, 0.0, B, 0.0, h), 9.81)
+    rng = np.random.default_rng(1)
+    p = rng.uniform([0.02, 0.02, 0.01], [L - 0.02, B - 0.02, h - 0.01], (20, 3))
+    e = 1e-6
+    div = sum((np.array(velocity(*(p + e * np.eye(3)[k]).T))[k] - np.array(velocity(*(p - e * np.eye(3)[k]).T))[k])
+              / (2 * e) for k in range(3))
+    scale = np.max(np.abs(np.array(velocity(*p.T)))) / 0.1
+    assert np.max(np.abs(div)) < 1e-6 * scale
+    omega = box_natural_frequency(L, B, h, *mode)
+    x, y = p[:, 0], p[:, 1]
+    _, _, w = velocity(x, y, np.full(len(x), h))
+    expected = a * omega * np.cos(mode[0] * np.pi * x / L) * np.cos(mode[1] * np.pi * y / B)
+    np.testing.assert_allclose(w, expected, rtol=1e-12, atol=1e-15)
+
+
+def test_the_prismatic_and_cylinder_tanks_distances_and_walls():
+    """Signed distances against the closed forms, the inward normals, the floor, and the wall
+    band: every wall particle between first_offset − Δx/2 and first_offset + (layers − ½)·Δx
+    outside the surface."""
+    from types import SimpleNamespace
+
+    from sloshsph.geometry3d import cylinder_tank, prismatic_tank
+
+    cfg = SimpleNamespace(breadth=0.4, height=0.3, width=0.6, roof=True, chamfer_bottom=[0.1, 0.05],
+                          chamfer_top=[0.05, 0.05])
+    prism = prismatic_tank(cfg)
+    assert prism.signed_distance(np.array([[0.3, 0.2, 0.15]]))[0] == pytest.approx(-0.15)  # to the floor/roof
+    assert prism.signed_distance(np.array([[0.3, 0.2, -0.1]]))[0] == pytest.approx(0.1)
+    assert prism.floor_at(0.3, 0.2) == 0.0 and prism.floor_at(0.3, 0.05) == pytest.approx(0.025)
+    # the chamfer's normal points in, at 45° between up and +y... for a 0.1 × 0.05 cut: along (0.05, 0.1)
+    n = prism.inward_normal([0.3, 0.05, 0.025])
+    assert n == pytest.approx(np.array([0.0, 0.05, 0.1]) / np.hypot(0.05, 0.1), abs=1e-6)
+    cyl = cylinder_tank(SimpleNamespace(breadth=None, height=0.3, width=0.8, roof=True))
+    pts = np.array([[0.4, 0.15, 0.15], [0.4, 0.15, 0.0], [0.4, 0.15, -0.05], [-0.1, 0.15, 0.15]])
+    assert cyl.signed_distance(pts) == pytest.approx([-0.15, 0.0, 0.05, 0.1], abs=1e-12)
+    assert cyl.floor_at(0.4, 0.15) == 0.0 and cyl.inward_normal([0.4, 0.0, 0.15]) == pytest.approx([0, 1, 0], abs=1e-6)
+    for tank in (prism, cyl):
+        walls = tank.wall_particles(0.02, 3, 0.01)
+        d = tank.signed_distance(walls)
+        assert d.min() > 0.0 and d.max() <= 0.01 + 2.5 * 0.02 + 1e-12
+        assert not np.any(tank.contains(walls))
+    with pytest.raises(Exception, match="chamfer"):
+        prismatic_tank(SimpleNamespace(**{**vars(cfg), "chamfer_bottom": [0.25, 0.05]}))
+
+
+def test_a_six_dof_motion_sums_its_components():
+    case = resolve_case("hydrostatic-3d", ["motion.type='six_dof'", "time.end=0.3", """motion.components=[
+        {dof = "surge", amplitude = 0.01, period = 1.0}, {dof = "heave", amplitude = 0.005, period = 0.5},
+        {dof = "roll", amplitude = 2.0, period = 1.2}, {dof = "yaw", amplitude = 3.0, period = 2.0, phase = 90.0}]"""])
+    k = Engine(case).motion.at(0.2)
+    assert k.d == pytest.approx([0.01 * math.sin(0.4 * math.pi), 0.0, 0.005 * math.sin(0.8 * math.pi)])
+    assert np.degrees(k.angles) == pytest.approx([2.0 * math.sin(2 * math.pi * 0.2 / 1.2), 0.0,
+                                                  3.0 * math.sin(math.pi * 0.2 + math.pi / 2)])
+    with pytest.raises(CaseError, match=r"^motion\.type"):
+        resolve_case("hydrostatic", ["motion.type='six_dof'"])
+
+
+def test_a_mesh_tank_is_the_closed_surface_it_reads(tmp_path):
+    """A box written as STL (trimesh) makes the same tank as the box shape: the same bounding
+    box, signed distances to 1e-12, the same fluid lattice; a surface with a hole is refused
+    with one line naming tank.file, as is a missing file."""
+    trimesh = pytest.importorskip("trimesh")
+    box = trimesh.creation.box(extents=[400.0, 200.0, 300.0])  # millimetres
+    box.export(tmp_path / "tank.stl")
+    case = resolve_case("hydrostatic-3d", ["tank.shape='mesh'", f"tank.file='{tmp_path / 'tank.stl'}'",
+                                           "tank.scale=0.001"])
+    tank = case.derived.tank
+    assert tank.upper == pytest.approx([0.4, 0.2, 0.3])
+    pts = np.array([[0.2, 0.1, 0.1], [0.2, 0.1, -0.05], [0.45, 0.1, 0.1]])
+    assert tank.signed_distance(pts) == pytest.approx([-0.1, 0.05, 0.05], abs=1e-12)
+    assert tank.floor_at(0.2, 0.1) == pytest.approx(0.0, abs=1e-12)
+    assert tank.inward_normal([0.2, 0.1, 0.0]) == pytest.approx([0.0, 0.0, 1.0], abs=1e-6)
+    mesh_engine, box_engine = Engine(case), Engine(resolve_case("hydrostatic-3d"))
+    fluid = mesh_engine.particles.kind == 0
+    np.testing.assert_allclose(mesh_engine.particles.x[fluid], box_engine.particles.x[box_engine.particles.kind == 0])
+    open_box = trimesh.Trimesh(box.vertices, box.faces[:-2])  # one face's two triangles removed
+    open_box.export(tmp_path / "open.stl")
+    for name, match in (("open.stl", "not closed"), ("missing.stl", "not found")):
+        with pytest.raises(CaseError, match=r"^tank\.file: .*" + match):
+            resolve_case("hydrostatic-3d", ["tank.shape='mesh'", f"tank.file='{tmp_path / name}'"])

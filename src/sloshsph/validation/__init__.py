@@ -79,6 +79,8 @@ def _registry() -> dict[str, Callable[[Context], Outcome]]:
         "dam-break-koshizuka": dam_break.koshizuka,
         "dam-break-lobovsky": dam_break.lobovsky,
         "dam-break-buchner": dam_break.buchner,
+        "kleefsman-2005": dam_break.kleefsman,
+        "quasi-2d": dam_break.quasi_2d,
         "cavity": cavity.cavity,
         "linear-sloshing": sloshing.linear_sloshing,
         "linear-sloshing-3d": sloshing.linear_sloshing_3d,

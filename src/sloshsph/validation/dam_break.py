@@ -203,3 +203,112 @@ def buchner(ctx) -> Outcome:
                           "load builds up where the measured one jumps; at 15 mm (Lobovsky sensor 2, same "
                           "geometry) the arrival is within the experimental band.",
                           BUCHNER_LATE_LOAD])
+
+
+def _first_above(t: np.ndarray, signal: np.ndarray, level: float) -> float:
+    """The first time ``signal`` exceeds ``level`` (nan: never)."""
+    above = np.nonzero(signal > level)[0]
+    return float(t[above[0]]) if above.size else math.nan
+
+
+def kleefsman(ctx) -> Outcome:
+    """SPHERIC 2 (Kleefsman et al. 2005): the 3D dam break onto a box, the first 2 s.
+
+    Tolerances, and why: arrivals within 0.05 s (the experiment's gate and SPH's lead of the
+    front make a few hundredths; Koshizuka's front leads by ~9 % in 2D); the first pressure peak
+    on the box within 25 % (the impact's peak scatters between repeats and with the sensor's
+    size and sampling; the 2D Lobovsky percentiles span ±30 %); the water heights' RMS
+    difference over 0–2 s under 0.03 m (5 % of the column height, the scale of a gauge's splash
+    and of SPH's surface resolution at dx = 0.02 m)."""
+    from ..reference import kleefsman_heights, kleefsman_pressure
+
+    dx = 0.04 if ctx.quick else 0.02
+    case, result = simulate(ctx, "kleefsman-2005", dx=dx, end=2.0)
+    t = result.series["time"]
+    rho = case.fluid.density
+    scale = rho * 9.81 * 0.55
+    checks = []
+    fig, axes = plt.subplots(3, 2, figsize=(10, 8), constrained_layout=True)
+    for ax, sensor in zip(axes[0], ("P1", "P3")):
+        t_exp, p_exp = kleefsman_pressure(sensor, rho=rho)
+        p = result.series[sensor]
+        arrival, arrival_exp = _first_above(t, p, 0.5 * scale), _first_above(t_exp, p_exp, 0.5 * scale)
+        window = (t > arrival_exp - 0.1) & (t < arrival_exp + 0.2)
+        window_exp = (t_exp > arrival_exp - 0.1) & (t_exp < arrival_exp + 0.2)
+        peak, peak_exp = float(np.max(p[window])), float(np.max(p_exp[window_exp]))
+        checks += [Check(f"{sensor} arrival (p > ρgH/2)", arrival, arrival_exp, "s", "within 0.05 s",
+                         abs(arrival - arrival_exp) < 0.05 if not ctx.quick else None),
+                   Check(f"{sensor} first peak / measured", peak / peak_exp, 1.0, "-", "within 25 %",
+                         abs(peak / peak_exp - 1.0) < 0.25 if not ctx.quick else None)]
+        ax.plot(t, moving_average(p, 5) / scale, lw=0.9, label="sloshsph (5 ms avg)")
+        ax.plot(t_exp, p_exp / scale, "k.-", lw=0.6, ms=3, label="Kleefsman et al. (2005)")
+        ax.set_xlim(0, 2.0)
+        finish(ax, "t [s]", f"{sensor}: p/(ρgH)")
+    heights = kleefsman_heights()
+    for ax, gauge in zip(axes[1:].ravel(), ("H1", "H2", "H3", "H4")):
+        t_exp, h_exp = heights[gauge]
+        keep = t_exp <= 2.0
+        h = np.interp(t_exp[keep], t, result.series[gauge])
+        rms = float(np.sqrt(np.mean((h - h_exp[keep]) ** 2)))
+        checks.append(Check(f"{gauge} RMS height difference, 0–2 s", rms, 0.0, "m", "< 0.03 m",
+                            rms < 0.03 if not ctx.quick else None))
+        if gauge != "H4":
+            arrival, arrival_exp = _first_above(t, result.series[gauge], 0.02), _first_above(t_exp, h_exp, 0.02)
+            checks.append(Check(f"{gauge} arrival (h > 0.02 m)", arrival, arrival_exp, "s", "within 0.05 s",
+                                abs(arrival - arrival_exp) < 0.05 if not ctx.quick else None))
+        ax.plot(t, result.series[gauge], lw=0.9, label="sloshsph")
+        ax.plot(t_exp, h_exp, "k", lw=0.6, label="Kleefsman et al. (2005)")
+        ax.set_xlim(0, 2.0)
+        finish(ax, "t [s]", f"{gauge} [m]")
+    checks.append(Check("leaked particles", result.summary["leaked_particles"], 0, "", "= 0",
+                        result.summary["leaked_particles"] == 0))
+    figure = save_figure(fig, ctx, "kleefsman-2005")
+    return Outcome(
+        "kleefsman-2005", "SPHERIC 2: 3D dam break onto a box (3.22 × 1 × 1 m tank, 0.55 m column)",
+        "Kleefsman et al. (2005) J. Comput. Phys. 206:363 (experiment; pressures digitised ±3 %, heights ~1 kHz)",
+        f"dx = {dx * 1000:g} mm ({result.summary['particles_fluid']} fluid particles), 0–2 s", checks, figure=figure,
+        notes=["P2, P4 and P5–P8 are recorded (probes.csv) but have no data here to compare with."])
+
+
+def quasi_2d(ctx) -> Outcome:
+    """A 3D run of a 2D case: Koshizuka & Oka's dam break in a tank eight particles thin, the
+    same scheme and walls (no slip, Π on the wall pairs) on its side walls as on its floor,
+    against the 2D run at the same dx; the bar is the 2D run's own change when dx is halved
+    (what 2D resolution convergence allows: a 3D run that differs less is as good as 2D)."""
+    L = KOSHIZUKA_L
+    dx = L / (10 if ctx.quick else 20)
+    breadth = 8 * dx
+    _, coarse = simulate(ctx, "dam-break-koshizuka", dx=dx, end=0.25, label="quasi-2d-2d")
+    _, fine = simulate(ctx, "dam-break-koshizuka", dx=dx / 2, end=0.25, label="quasi-2d-2d-fine")
+    three = ["tank.shape='box'", f"tank.breadth={breadth}", f"fill.0.y=[0.0, {breadth}]", "fill.0.z=[0.0, 0.292]"]
+    _, thin = simulate(ctx, "dam-break-koshizuka", three, dx=dx, end=0.25, label="quasi-2d-3d")
+    t_exp, _ = koshizuka_front(L)
+    T = t_exp * math.sqrt(2 * 9.81 / L)
+    times = t_exp[(T > 0) & (T <= 2.5)]
+
+    def front(result):
+        return np.interp(times, result.series["time"], result.series["front"])
+
+    f2, f2_fine, f3 = front(coarse), front(fine), front(thin)
+    convergence = float(np.sqrt(np.mean(((f2_fine - f2) / L) ** 2)))
+    difference = float(np.sqrt(np.mean(((f3 - f2) / L) ** 2)))
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    scale = math.sqrt(2 * 9.81 / L)
+    for result, label in ((coarse, f"2D, dx = L/{round(L / dx)}"), (fine, f"2D, dx = L/{round(2 * L / dx)}"),
+                          (thin, f"3D, breadth {breadth * 1000:.0f} mm, dx = L/{round(L / dx)}")):
+        ax.plot(result.series["time"] * scale, result.series["front"] / L, label=label)
+    ax.set_xlim(0, 2.6)
+    finish(ax, "t·sqrt(2g/L)", "Z/L")
+    figure = save_figure(fig, ctx, "quasi-2d")
+    return Outcome(
+        "quasi-2d", "A 2D case in 3D: Koshizuka & Oka's dam break in a tank 8 particles thin",
+        "the 2D run at the same dx; bar: the 2D run's change at dx/2",
+        f"dx = L/{round(L / dx)}, breadth {breadth * 1000:.1f} mm ({thin.summary['particles_fluid']} fluid particles)",
+        [Check("RMS front difference 3D − 2D, T ≤ 2.5 (of L)", difference, 0.0, "-",
+               f"≤ the 2D change at dx/2 ({convergence:.3g})", difference <= convergence if not ctx.quick else None),
+         Check("RMS front change 2D at dx/2, T ≤ 2.5 (of L)", convergence, 0.0, "-", "reported", None),
+         Check("leaked particles (3D)", thin.summary["leaked_particles"], 0, "", "= 0",
+               thin.summary["leaked_particles"] == 0)],
+        figure=figure,
+        notes=["The side walls are the floor's walls (no slip, Π on the wall pairs): the thin tank's friction "
+               "is in the difference."])
