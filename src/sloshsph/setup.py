@@ -424,7 +424,10 @@ def check_grid(case: Case, lower, upper, size: float) -> float:
 # the speed the estimates assume: benchmark-dam-break ran at 7.8·10⁶ particle-steps/s on the
 # project's 2 cores (benchmarks/RESULTS.md), ~3.9·10⁶ per thread
 RATE_PER_THREAD = 3.9e6
-RATE_PER_THREAD_3D = 5.0e5  # 3D: ~20× the neighbours of 2D; benchmark-dam-break-3d (benchmarks/RESULTS.md)
+# 3D: benchmark-dam-break-3d ran at 8.7·10⁵ particle-steps/s on 2 threads (benchmarks/RESULTS.md), and
+# 294 B per particle above the interpreter's floor at 1.03·10⁷ particles
+RATE_PER_THREAD_3D = 4.3e5
+BYTES_PER_PARTICLE_3D = 300
 # memory: ~160 MiB of Python, NumPy and Numba, ~190 B per particle above it at 10⁶ particles
 # (benchmarks/RESULTS.md: 347 B/p in all; python -m benchmarks.measure --floor), 4 B per cell
 BASE_MEMORY = 160 * 2 ** 20
@@ -567,7 +570,7 @@ def _estimate_3d(case: Case, threads: int) -> Estimate:
     if case.time.dt == "auto" and d.nu > 0.0:
         dt = min(dt, 0.125 * h_min * h_min / d.nu)
     steps = case.time.end / dt
-    memory = BASE_MEMORY + BYTES_PER_PARTICLE * n + BYTES_PER_CELL * cells
+    memory = BASE_MEMORY + BYTES_PER_PARTICLE_3D * n + BYTES_PER_CELL * cells
     seconds = n * steps / (RATE_PER_THREAD_3D * max(1, threads))
     return Estimate(int(round(fluid)), int(round(walls)), int(cells), float(memory), int(math.ceil(steps)),
                     float(seconds))
