@@ -42,7 +42,7 @@ def _imports():
 def test_every_import_is_declared():
     required, optional = _declared()
     # optional ones: imported only where their feature is asked for, each guarded
-    allowed_optional = {"pyarrow": "parquet", "imageio_ffmpeg": "video"}
+    allowed_optional = {"pyarrow": "parquet", "imageio_ffmpeg": "video", "trimesh": "mesh"}
     missing = []
     for module, where in _imports().items():
         dist = DISTRIBUTION.get(module, module).lower()

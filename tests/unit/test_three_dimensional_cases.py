@@ -288,3 +288,19 @@ def test_a_mesh_tank_is_the_closed_surface_it_reads(tmp_path):
     for name, match in (("open.stl", "not closed"), ("missing.stl", "not found")):
         with pytest.raises(CaseError, match=r"^tank\.file: .*" + match):
             resolve_case("hydrostatic-3d", ["tank.shape='mesh'", f"tank.file='{tmp_path / name}'"])
+
+
+def test_spheric10_in_3d_is_the_2d_case_mirrored():
+    """The 3D ETSIN tank takes the 2D record as its pitch: at every time its pitch is the 2D
+    roll angle, and the wall it lowers (+x, the sensor's) goes down as far as the 2D case's
+    left wall does (the mirror image)."""
+    c2, c3 = resolve_case("spheric-10", dx=0.01), resolve_case("spheric-10-3d", dx=0.01)
+    e2, e3 = Engine(c2), Engine(c3)
+    for t in (0.4, 1.1, 2.7):
+        k2, k3 = e2.motion.at(t), e3.motion.at(t)
+        assert k3.angles[1] == pytest.approx(k2.theta, abs=1e-15)
+        e2.place_walls(t)
+        e3.place_walls(t)
+        z2 = e2.to_lab_frame(np.array([[0.0, 0.093]]))[0, 1]
+        z3 = e3.to_lab_frame(np.array([[0.9, 0.031, 0.093]]))[0, 2]
+        assert z3 == pytest.approx(z2, abs=1e-12)

@@ -222,8 +222,9 @@ def kleefsman(ctx) -> Outcome:
     and of SPH's surface resolution at dx = 0.02 m)."""
     from ..reference import kleefsman_heights, kleefsman_pressure
 
-    dx = 0.04 if ctx.quick else 0.02
-    case, result = simulate(ctx, "kleefsman-2005", dx=dx, end=2.0)
+    dx = 0.08 if ctx.quick else 0.02
+    end = 1.0 if ctx.quick else 2.0
+    case, result = simulate(ctx, "kleefsman-2005", dx=dx, end=end)
     t = result.series["time"]
     rho = case.fluid.density
     scale = rho * 9.81 * 0.55
@@ -242,15 +243,15 @@ def kleefsman(ctx) -> Outcome:
                          abs(peak / peak_exp - 1.0) < 0.25 if not ctx.quick else None)]
         ax.plot(t, moving_average(p, 5) / scale, lw=0.9, label="sloshsph (5 ms avg)")
         ax.plot(t_exp, p_exp / scale, "k.-", lw=0.6, ms=3, label="Kleefsman et al. (2005)")
-        ax.set_xlim(0, 2.0)
+        ax.set_xlim(0, end)
         finish(ax, "t [s]", f"{sensor}: p/(ρgH)")
     heights = kleefsman_heights()
     for ax, gauge in zip(axes[1:].ravel(), ("H1", "H2", "H3", "H4")):
         t_exp, h_exp = heights[gauge]
-        keep = t_exp <= 2.0
+        keep = t_exp <= end
         h = np.interp(t_exp[keep], t, result.series[gauge])
         rms = float(np.sqrt(np.mean((h - h_exp[keep]) ** 2)))
-        checks.append(Check(f"{gauge} RMS height difference, 0–2 s", rms, 0.0, "m", "< 0.03 m",
+        checks.append(Check(f"{gauge} RMS height difference, 0–{end:g} s", rms, 0.0, "m", "< 0.03 m",
                             rms < 0.03 if not ctx.quick else None))
         if gauge != "H4":
             arrival, arrival_exp = _first_above(t, result.series[gauge], 0.02), _first_above(t_exp, h_exp, 0.02)
@@ -258,7 +259,7 @@ def kleefsman(ctx) -> Outcome:
                                 abs(arrival - arrival_exp) < 0.05 if not ctx.quick else None))
         ax.plot(t, result.series[gauge], lw=0.9, label="sloshsph")
         ax.plot(t_exp, h_exp, "k", lw=0.6, label="Kleefsman et al. (2005)")
-        ax.set_xlim(0, 2.0)
+        ax.set_xlim(0, end)
         finish(ax, "t [s]", f"{gauge} [m]")
     checks.append(Check("leaked particles", result.summary["leaked_particles"], 0, "", "= 0",
                         result.summary["leaked_particles"] == 0))
@@ -266,7 +267,7 @@ def kleefsman(ctx) -> Outcome:
     return Outcome(
         "kleefsman-2005", "SPHERIC 2: 3D dam break onto a box (3.22 × 1 × 1 m tank, 0.55 m column)",
         "Kleefsman et al. (2005) J. Comput. Phys. 206:363 (experiment; pressures digitised ±3 %, heights ~1 kHz)",
-        f"dx = {dx * 1000:g} mm ({result.summary['particles_fluid']} fluid particles), 0–2 s", checks, figure=figure,
+        f"dx = {dx * 1000:g} mm ({result.summary['particles_fluid']} fluid particles), 0–{end:g} s", checks, figure=figure,
         notes=["P2, P4 and P5–P8 are recorded (probes.csv) but have no data here to compare with."])
 
 
@@ -276,8 +277,8 @@ def quasi_2d(ctx) -> Outcome:
     against the 2D run at the same dx; the bar is the 2D run's own change when dx is halved
     (what 2D resolution convergence allows: a 3D run that differs less is as good as 2D)."""
     L = KOSHIZUKA_L
-    dx = L / (10 if ctx.quick else 20)
-    breadth = 8 * dx
+    dx = L / (8 if ctx.quick else 20)
+    breadth = (4 if ctx.quick else 8) * dx
     _, coarse = simulate(ctx, "dam-break-koshizuka", dx=dx, end=0.25, label="quasi-2d-2d")
     _, fine = simulate(ctx, "dam-break-koshizuka", dx=dx / 2, end=0.25, label="quasi-2d-2d-fine")
     three = ["tank.shape='box'", f"tank.breadth={breadth}", f"fill.0.y=[0.0, {breadth}]", "fill.0.z=[0.0, 0.292]"]

@@ -87,9 +87,9 @@ def linear_sloshing(ctx) -> Outcome:
 def linear_sloshing_3d(ctx) -> Outcome:
     """The 3D box's modes (1, 0), (0, 1) and (1, 1) in free decay against linear theory."""
     L, B, h = 0.4, 0.25, 0.1
-    dx = 0.02 if ctx.quick else 0.0125
+    dx = 0.025 if ctx.quick else 0.0125
     checks, curves = [], []
-    for m, n in ((1, 0), (0, 1), (1, 1)):
+    for m, n in ((1, 1),) if ctx.quick else ((1, 0), (0, 1), (1, 1)):
         t_theory = 2 * math.pi / box_natural_frequency(L, B, h, m, n)
         case, result = simulate(ctx, "linear-sloshing-3d", [f"fill.0.wave_mode={m}", f"fill.0.wave_mode_y={n}"],
                                 dx=dx, end=3.2 * t_theory, label=f"linear-3d-mode{m}{n}")
@@ -97,9 +97,11 @@ def linear_sloshing_3d(ctx) -> Outcome:
         period = _fit_period(t, eta, t_theory)
         err = period / t_theory - 1.0
         checks.append(Check(f"mode ({m}, {n}) period error (T = {t_theory:.4f} s)", 100 * err, 0.0, "%",
-                            "|error| < 2 %", abs(err) < 0.02))
+                            "|error| < 2 %" if not ctx.quick else "reported", abs(err) < 0.02 if not ctx.quick else None))
         curves.append(((m, n), t, eta, t_theory))
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), constrained_layout=True)
+    fig, axes = plt.subplots(len(curves), 1, figsize=(8, 2.4 * len(curves) + 0.4), constrained_layout=True,
+                             squeeze=False)
+    axes = axes[:, 0]
     for ax, (mode, tt, eta, t_th) in zip(axes, curves):
         amp = np.max(np.abs(eta))
         ax.plot(tt, eta * 1000, label="sloshsph (3D)")
