@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .io import read_snapshots
-from .plots import pressure_scale, speed_scale
+from .plots import colour_scale
 from .vtk import outlines, to_lab
 
 
@@ -49,10 +49,7 @@ def animate(out: Path, case, target: Path, fps: float = 20.0, field: str = "pres
     fig_w = 7.0
     fig_h = float(np.clip(fig_w * height / width, 2.5, 8.0)) + 0.9
     fig, ax = plt.subplots(figsize=(fig_w, fig_h), constrained_layout=True)
-    if field == "speed":
-        vmin, vmax, label, cmap = 0.0, speed_scale(case), "speed |v| [m/s]", "viridis"
-    else:
-        (vmin, vmax), label, cmap = pressure_scale(case), "pressure [Pa]", "jet"
+    vmin, vmax, cmap, label = colour_scale(case, field)
     first = snapshots[0]
     size = float(np.clip(1.5e4 * case.particles.dx ** 2 / (width * height) * fig_w, 0.3, 30.0))
     fluid0 = (first["kind"] == 0) & seen(first)

@@ -69,14 +69,7 @@ class BoxTank:
 
     def inward_normal(self, point) -> np.ndarray:
         """Inward unit normal of the wall face nearest to ``point``."""
-        p = np.asarray(point, float)
-        gaps = np.concatenate([np.abs(p - self.lower), np.abs(self.upper - p)])
-        if not self.roof:
-            gaps[5] = np.inf
-        face = int(np.argmin(gaps))
-        normal = np.zeros(3)
-        normal[face % 3] = 1.0 if face < 3 else -1.0
-        return normal
+        return -nearest_face(self.lower, self.upper, point, top=self.roof)[1]
 
     def floor_at(self, x: float, y: float | None = None) -> float:
         """The bottom's height under (x, y) [m]."""
@@ -449,11 +442,13 @@ def solid_box_particles(lower, upper, spacing: float, layers: int, first_offset:
     return np.ascontiguousarray(pts[depth <= first_offset + (layers - 1) * spacing + 1e-9 + 0.5 * spacing])
 
 
-def nearest_face(lower, upper, point) -> tuple[float, np.ndarray]:
+def nearest_face(lower, upper, point, top: bool = True) -> tuple[float, np.ndarray]:
     """(distance, outward unit normal) of the face of the box ``lower``–``upper`` nearest to
-    ``point`` (on or outside the box: a transducer on an obstacle)."""
+    ``point`` (the top face only with ``top``)."""
     p = np.asarray(point, float)
     gaps = np.concatenate([np.abs(p - np.asarray(lower)), np.abs(np.asarray(upper) - p)])
+    if not top:
+        gaps[5] = np.inf
     face = int(np.argmin(gaps))
     normal = np.zeros(3)
     normal[face % 3] = -1.0 if face < 3 else 1.0
@@ -463,11 +458,10 @@ def nearest_face(lower, upper, point) -> tuple[float, np.ndarray]:
 def wall_normal(tank: BoxTank, obstacles, point) -> np.ndarray:
     """The unit normal into the fluid of the solid surface nearest to ``point``: a tank face's
     inward normal, or an obstacle face's outward one (``obstacles``: (lower, upper) pairs)."""
-    p = np.asarray(point, float)
-    best = float(np.min(np.abs(np.concatenate([p - tank.lower, tank.upper - p])[:5 + int(tank.roof)])))
-    normal = tank.inward_normal(p)
+    best, outward = nearest_face(tank.lower, tank.upper, point, top=tank.roof)
+    normal = -outward
     for lower, upper in obstacles:
-        distance, outward = nearest_face(lower, upper, p)
+        distance, outward = nearest_face(lower, upper, point)
         if distance < best:
             best, normal = distance, outward
     return normal

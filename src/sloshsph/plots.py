@@ -40,6 +40,15 @@ def speed_scale(case) -> float:
     return max(abs(case.tank.lid_velocity), 1e-6)
 
 
+def colour_scale(case, field: str) -> tuple[float, float, str, str]:
+    """(vmin, vmax, colour map, label) of the snapshot figures' ``field``: pressure
+    (:func:`pressure_scale`) or speed |v| (0 … :func:`speed_scale`)."""
+    if field == "speed":
+        return 0.0, speed_scale(case), "viridis", "speed |v| [m/s]"
+    vmin, vmax = pressure_scale(case)
+    return vmin, vmax, "jet", "pressure [Pa]"
+
+
 def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray, count: int = 4,
                    field: str = "pressure") -> None:
     """Up to ``count`` snapshots, evenly spread in time, fluid coloured by pressure (scale
@@ -48,10 +57,7 @@ def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray,
     if not snapshots:
         return
     picks = np.unique(np.linspace(0, len(snapshots) - 1, min(count, len(snapshots))).round().astype(int))
-    if field == "speed":
-        vmin, vmax, cmap, label = 0.0, speed_scale(case), "viridis", "speed |v| [m/s]"
-    else:
-        (vmin, vmax), cmap, label = pressure_scale(case), "jet", "pressure [Pa]"
+    vmin, vmax, cmap, label = colour_scale(case, field)
     lo, hi = outline.min(axis=0), outline.max(axis=0)
     width, height = hi - lo
     aspect = width / height
@@ -97,10 +103,7 @@ def plot_snapshots_3d(path: Path, snapshots: list[dict], case, outline=None, cou
     if not snapshots:
         return
     picks = np.unique(np.linspace(0, len(snapshots) - 1, min(count, len(snapshots))).round().astype(int))
-    if field == "speed":
-        vmin, vmax, cmap, label = 0.0, speed_scale(case), "viridis", "speed |v| [m/s]"
-    else:
-        (vmin, vmax), cmap, label = pressure_scale(case), "jet", "pressure [Pa]"
+    vmin, vmax, cmap, label = colour_scale(case, field)
     tank = case.derived.tank
     length, breadth, height = tank.upper - tank.lower
     dx = case.particles.dx

@@ -523,17 +523,27 @@ def estimate(case: Case, threads: int) -> Estimate:
     d = case.derived
     tank = d.tank
     dx = case.particles.dx
-    if d.dim == 3:
-        return _estimate_3d(case, threads)
-    fluid_area = sum(_area(_clip(tank.vertices, box)) for box in d.fill_boxes)
-    baffles = [baffle_polygon(b, tank) for b in case.baffle]
-    fluid_area = max(fluid_area - sum(_area(p) for p in baffles), 0.0)
     spacing = d.walls.spacing
-    # the tank's wall layers are cheap to lay out (a line per layer): counted exactly; a baffle's
-    # outline and interior lattice by its perimeter and area
-    walls = len(wall_particles(tank, spacing, d.walls.layers, d.walls.first_offset)) + \
-        sum(_area(p) / spacing ** 2 + _perimeter(p) / spacing for p in baffles)
-    fluid = fluid_area / dx ** 2
+    if d.dim == 3:
+        # the fill blocks' volume inside the tank's box over dx³; the wall shell laid out and counted
+        size = tank.upper
+        volume = 0.0
+        for box in d.fill_boxes:
+            extent = [max(0.0, min(box[2 * a + 1], size[a]) - max(box[2 * a], 0.0)) for a in range(3)]
+            volume += extent[0] * extent[1] * extent[2]
+        fluid = volume / dx ** 3
+        walls = len(tank.wall_particles(spacing, d.walls.layers, d.walls.first_offset))
+        per_particle, rate = BYTES_PER_PARTICLE_3D, RATE_PER_THREAD_3D
+    else:
+        fluid_area = sum(_area(_clip(tank.vertices, box)) for box in d.fill_boxes)
+        baffles = [baffle_polygon(b, tank) for b in case.baffle]
+        fluid_area = max(fluid_area - sum(_area(p) for p in baffles), 0.0)
+        # the tank's wall layers are cheap to lay out (a line per layer): counted exactly; a baffle's
+        # outline and interior lattice by its perimeter and area
+        walls = len(wall_particles(tank, spacing, d.walls.layers, d.walls.first_offset)) + \
+            sum(_area(p) / spacing ** 2 + _perimeter(p) / spacing for p in baffles)
+        fluid = fluid_area / dx ** 2
+        per_particle, rate = BYTES_PER_PARTICLE, RATE_PER_THREAD
     radius = d.kernel.support * max(d.h, d.walls.h)
     lower, upper = sweep_box(case, build_motion(case), grid_margin(case, radius))
     cells = check_grid(case, lower, upper, radius / 2)
@@ -543,35 +553,8 @@ def estimate(case: Case, threads: int) -> Estimate:
     if case.time.dt == "auto" and d.nu > 0.0:  # the viscous limit (Morris et al. 1997) of a viscous liquid
         dt = min(dt, 0.125 * h_min * h_min / d.nu)
     steps = case.time.end / dt
-    memory = BASE_MEMORY + BYTES_PER_PARTICLE * n + BYTES_PER_CELL * cells
-    seconds = n * steps / (RATE_PER_THREAD * max(1, threads))
-    return Estimate(int(round(fluid)), int(round(walls)), int(cells), float(memory), int(math.ceil(steps)),
-                    float(seconds))
-
-
-def _estimate_3d(case: Case, threads: int) -> Estimate:
-    """:func:`estimate` of a 3D box tank: the fill blocks' volume inside the tank over dx³, the
-    wall shell laid out and counted, the same steps, at the 3D rate per thread."""
-    d = case.derived
-    dx = case.particles.dx
-    size = d.tank.upper
-    volume = 0.0
-    for box in d.fill_boxes:
-        extent = [max(0.0, min(box[2 * a + 1], size[a]) - max(box[2 * a], 0.0)) for a in range(3)]
-        volume += extent[0] * extent[1] * extent[2]
-    walls = len(d.tank.wall_particles(d.walls.spacing, d.walls.layers, d.walls.first_offset))
-    fluid = volume / dx ** 3
-    radius = d.kernel.support * max(d.h, d.walls.h)
-    lower, upper = sweep_box(case, build_motion(case), grid_margin(case, radius))
-    cells = check_grid(case, lower, upper, radius / 2)
-    n = fluid + walls
-    h_min = min(d.h, d.walls.h)
-    dt = float(case.time.dt) if case.time.dt != "auto" else case.time.cfl * h_min / d.sound_speed
-    if case.time.dt == "auto" and d.nu > 0.0:
-        dt = min(dt, 0.125 * h_min * h_min / d.nu)
-    steps = case.time.end / dt
-    memory = BASE_MEMORY + BYTES_PER_PARTICLE_3D * n + BYTES_PER_CELL * cells
-    seconds = n * steps / (RATE_PER_THREAD_3D * max(1, threads))
+    memory = BASE_MEMORY + per_particle * n + BYTES_PER_CELL * cells
+    seconds = n * steps / (rate * max(1, threads))
     return Estimate(int(round(fluid)), int(round(walls)), int(cells), float(memory), int(math.ceil(steps)),
                     float(seconds))
 

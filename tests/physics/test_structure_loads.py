@@ -11,6 +11,7 @@ import pytest
 
 import sloshsph as ss
 from tests.resume import split_and_straight
+from tests.tables import accelerating_table
 from sloshsph.analytic import natural_frequency
 
 L, H, DEPTH, RHO, G = 0.3, 0.2, 0.06, 1000.0, 9.81
@@ -87,12 +88,7 @@ def test_the_liquid_load_on_an_accelerated_tank_is_its_shifted_weights(tmp_path)
     ~1.1 N/m per m/s of the tank's speed: −8 % at 2 m/s)."""
     period = 2.0 * math.pi / natural_frequency(L, DEPTH)
     a, ramp, end = 0.1 * G, 2.0 * period, 4.0 * period
-    t = np.linspace(0.0, end + 0.5, int((end + 0.5) / 1e-3) + 1)
-    acc = a * np.where(t < ramp, 0.5 * (1.0 - np.cos(math.pi * np.minimum(t, ramp) / ramp)), 1.0)
-    vel = np.concatenate([[0.0], np.cumsum(0.5 * (acc[1:] + acc[:-1]) * np.diff(t))])
-    pos = np.concatenate([[0.0], np.cumsum(0.5 * (vel[1:] + vel[:-1]) * np.diff(t))])
-    table = tmp_path / "accelerate.csv"
-    np.savetxt(table, np.column_stack([t, pos]), delimiter=",", header="t,x", comments="")
+    table = accelerating_table(tmp_path / "accelerate.csv", a, ramp, end)
     case = ss.load_case({"case": {"name": "accelerated"}, "time": {"end": end}, "particles": {"dx": 0.005},
                          "tank": {"width": L, "height": H}, "fill": [{"depth": DEPTH}],
                          "fluid": {"density": RHO, "viscosity": 1e-6},

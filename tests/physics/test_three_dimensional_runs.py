@@ -11,6 +11,7 @@ import sloshsph as ss
 from sloshsph.analytic import box_natural_frequency
 
 from tests.resume import split_and_straight
+from tests.tables import accelerating_table
 
 G, RHO = 9.81, 1000.0
 L, B, H, DEPTH = 0.3, 0.1, 0.2, 0.08
@@ -27,12 +28,7 @@ def test_an_accelerated_3d_tank_feels_its_liquids_inertia(tmp_path):
     (6 particles in the depth), 1 % for F_z; F_y within 1 % of M·g."""
     period = 2.0 * math.pi / box_natural_frequency(L, B, DEPTH, 1, 0)
     a, ramp, end = 0.1 * G, period, 2.0 * period
-    t = np.linspace(0.0, end + 0.5, int((end + 0.5) / 1e-3) + 1)
-    acc = a * np.where(t < ramp, 0.5 * (1.0 - np.cos(math.pi * np.minimum(t, ramp) / ramp)), 1.0)
-    vel = np.concatenate([[0.0], np.cumsum(0.5 * (acc[1:] + acc[:-1]) * np.diff(t))])
-    pos = np.concatenate([[0.0], np.cumsum(0.5 * (vel[1:] + vel[:-1]) * np.diff(t))])
-    table = tmp_path / "accelerate.csv"
-    np.savetxt(table, np.column_stack([t, pos]), delimiter=",", header="t,x", comments="")
+    table = accelerating_table(tmp_path / "accelerate.csv", a, ramp, end)
     case = ss.load_case({"case": {"name": "accelerated-3d"}, "time": {"end": end}, "particles": {"dx": 0.0125},
                          "tank": {"shape": "box", "width": L, "breadth": B, "height": H}, "fill": [{"depth": DEPTH}],
                          "fluid": {"density": RHO, "viscosity": 1e-6},

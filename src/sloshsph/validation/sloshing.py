@@ -27,6 +27,17 @@ def _fit_period(t, signal, guess):
     return best[1]
 
 
+def _free_decay_panel(ax, mode, t, eta, period, label, theory_label) -> None:
+    """One mode's free decay [mm] beside the linear theory's sinusoid of the same largest
+    amplitude."""
+    amp = np.max(np.abs(eta))
+    ax.plot(t, eta * 1000, label=label)
+    ax.plot(t, amp * 1000 * np.sin(2 * np.pi * t / period), "k--", lw=0.8, label=theory_label)
+    ax.set_ylabel(f"η mode {mode} [mm]")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+
+
 def linear_sloshing(ctx) -> Outcome:
     L, h = 0.5, 0.2
     dx = 0.02 if ctx.quick else 0.01
@@ -64,12 +75,7 @@ def linear_sloshing(ctx) -> Outcome:
                      "deg", "|lag| < 6°", abs(b_eta) < 0.1 * abs(a_eta))]
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), constrained_layout=True)
     for ax, (mode, tt, eta, t_th) in zip(axes, curves):
-        amp = np.max(np.abs(eta))
-        ax.plot(tt, eta * 1000, label="sloshsph")
-        ax.plot(tt, amp * 1000 * np.sin(2 * np.pi * tt / t_th), "k--", lw=0.8, label=f"linear theory, T{mode}")
-        ax.set_ylabel(f"η mode {mode} [mm]")
-        ax.legend(fontsize=8)
-        ax.grid(alpha=0.3)
+        _free_decay_panel(ax, mode, tt, eta, t_th, "sloshsph", f"linear theory, T{mode}")
     axes[2].plot(t, (result.series["eta_left"] - h) * 1000, label="sloshsph")
     axes[2].plot(t, eta_th * 1000 * np.sin(w * t) * np.clip(t / (2 * T), 0, 1), "k--", lw=0.8,
                  label="linear steady response (Faltinsen 1978)")
@@ -103,12 +109,7 @@ def linear_sloshing_3d(ctx) -> Outcome:
                              squeeze=False)
     axes = axes[:, 0]
     for ax, (mode, tt, eta, t_th) in zip(axes, curves):
-        amp = np.max(np.abs(eta))
-        ax.plot(tt, eta * 1000, label="sloshsph (3D)")
-        ax.plot(tt, amp * 1000 * np.sin(2 * np.pi * tt / t_th), "k--", lw=0.8, label=f"linear theory, T = {t_th:.3f} s")
-        ax.set_ylabel(f"η mode {mode} [mm]")
-        ax.legend(fontsize=8)
-        ax.grid(alpha=0.3)
+        _free_decay_panel(ax, mode, tt, eta, t_th, "sloshsph (3D)", f"linear theory, T = {t_th:.3f} s")
     axes[-1].set_xlabel("time [s]")
     figure = save_figure(fig, ctx, "linear-sloshing-3d")
     return Outcome("linear-sloshing-3d", "3D box L = 0.4 m, B = 0.25 m, h = 0.1 m: free decay of modes (1, 0), (0, 1), "
