@@ -455,11 +455,11 @@ def nearest_face(lower, upper, point, top: bool = True) -> tuple[float, np.ndarr
     return float(gaps[face]), normal
 
 
-def wall_normal(tank: BoxTank, obstacles, point) -> np.ndarray:
+def wall_normal(tank, obstacles, point) -> np.ndarray:
     """The unit normal into the fluid of the solid surface nearest to ``point``: a tank face's
     inward normal, or an obstacle face's outward one (``obstacles``: (lower, upper) pairs)."""
-    best, outward = nearest_face(tank.lower, tank.upper, point, top=tank.roof)
-    normal = -outward
+    normal = tank.inward_normal(point)
+    best = float(tank.distance_to_walls(np.asarray(point, float))[0])
     for lower, upper in obstacles:
         distance, outward = nearest_face(lower, upper, point)
         if distance < best:
