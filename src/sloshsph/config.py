@@ -389,7 +389,8 @@ class MotionSection(_Section):
 class Baffle(_Section):
     """An internal solid fixed to the tank, made of wall particles."""
 
-    shape: str = Field(..., description='"vertical" plate, "arrow" (stem + arrow head), "polyline"')
+    shape: str = Field(..., description='"vertical" plate, "arrow" (stem + arrow head), "polyline", '
+                                        '"perforated" (a vertical plate with slots)')
     x: float = Field(0.0, description="abscissa of the baffle's centre line in the tank frame [m]")
     height: float = Field(0.0, ge=0, description="vertical/arrow: height from the bottom (or roof) [m]")
     thickness: float = Field(..., gt=0, description="plate / stem / polyline thickness [m]")
@@ -397,6 +398,13 @@ class Baffle(_Section):
     head_width: float = Field(0.0, ge=0, description="arrow: width of the arrow head's base [m]")
     head_angle: float = Field(90.0, gt=0, lt=180, description="arrow: opening angle at the tip [deg]")
     points: list[Pair] = Field(default_factory=list, description="polyline: [[x, y], ...] centre line [m]")
+    openings: int = Field(3, ge=0, description="perforated: number of horizontal slots through the plate")
+    porosity: float = Field(0.2, gt=0, lt=1, description="perforated: open fraction of the plate's height, shared "
+                                                         "among the openings")
+    opening_height: float = Field(0.0, ge=0, description="perforated: height of each opening [m] (0: from porosity)")
+    orientation: Literal["transverse", "longitudinal"] = Field(
+        "transverse", description="3D: a plate across the breadth at x, or along the length at y")
+    y: float = Field(0.0, description="3D, longitudinal: ordinate of the plate's mid-plane in the tank frame [m]")
 
     @field_validator("shape")
     @classmethod

@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from .frames import Kinematics, inverse_transform, place_rigid, place_rigid_3d, transform
-from .geometry import (baffle_polygon, fill_surfaces, fill_velocities, fluid_particles, solid_particles,
+from .geometry import (baffle_polygons, fill_surfaces, fill_velocities, fluid_particles, solid_particles,
                        surface_above, wall_particles)
 from .geometry3d import box_fluid_particles, mode_velocity_3d, solid_box_particles, surface_above_3d
 from .motion import build_motion
@@ -34,7 +34,7 @@ from .physics.rates import (DIFFUSION_ANTUONO, KGC, RIEMANN, PairConstants, comp
                             wall_loads)
 from .physics.renormalisation import WIDTH as CORRECTIONS_WIDTH
 from .physics.shifting import SHIFT_LIND, SHIFTING, add_shifting
-from .setup import Case, body_names, box_corners, check_grid, grid_margin, obstacle_boxes, spray_room, sweep_box
+from .setup import Case, body_names, box_corners, check_grid, grid_margin, solid_boxes, spray_room, sweep_box
 from .state import FLUID, WALL, Particles, permute_in_place, space
 from .structure import body_totals, body_totals_3d
 
@@ -48,16 +48,18 @@ def build_particles(case: Case) -> Particles:
     dx = case.particles.dx
     rho0, g, b = d.rho0, d.g, d.tait_b
 
-    solids = [baffle_polygon(baffle, tank) for baffle in case.baffle]
+    pieces = [baffle_polygons(baffle, tank) for baffle in case.baffle]
+    solids = [polygon for polygons in pieces for polygon in polygons]
     boxes = list(d.fill_boxes)
     fluid, fluid_surface, fluid_block, fluid_area = fluid_particles(tank, boxes, dx, solids,
                                                                     fill_surfaces(case.fill, boxes))
     walls = [wall_particles(tank, walls_at.spacing, walls_at.layers, walls_at.first_offset)]
     bodies = [np.zeros(len(walls[0]), np.int16)]
-    for k, polygon in enumerate(solids):
-        pts = solid_particles(polygon, walls_at.spacing)
-        walls.append(pts)
-        bodies.append(np.full(len(pts), k + 1, np.int16))
+    for k, polygons in enumerate(pieces):
+        for polygon in polygons:
+            pts = solid_particles(polygon, walls_at.spacing)
+            walls.append(pts)
+            bodies.append(np.full(len(pts), k + 1, np.int16))
     walls = np.concatenate(walls)
     wall_surface = surface_above(walls, boxes)
 
@@ -97,15 +99,24 @@ def build_particles_3d(case: Case) -> Particles:
     fluid, fluid_surface, fluid_block, fluid_volume = box_fluid_particles(d.tank, boxes, case.particles.dx)
     walls = [d.tank.wall_particles(walls_at.spacing, walls_at.layers, walls_at.first_offset)]
     bodies = [np.zeros(len(walls[0]), np.int16)]
-    solids = obstacle_boxes(case)
-    for k, (lo, hi) in enumerate(solids):
+    solids = solid_boxes(case)
+    for body, lo, hi in solids:
         pts = solid_box_particles(lo, hi, walls_at.spacing, walls_at.layers, walls_at.first_offset)
+        if body <= len(case.baffle):
+            # a plate spans the tank's bounding box: none of it outside a curved tank, and none
+            # closer than half a spacing to the wall particles laid before it (the tank's, where
+            # walls sit on the surface, and a crossing plate's)
+            from scipy.spatial import cKDTree  # plates only: the solver process stays lean
+
+            pts = pts[d.tank.contains(pts, margin=0.0)]
+            near = cKDTree(np.concatenate(walls)).query(pts, distance_upper_bound=0.5 * walls_at.spacing)[0]
+            pts = pts[near >= 0.5 * walls_at.spacing]
         walls.append(pts)
-        bodies.append(np.full(len(pts), 1 + len(case.baffle) + k, np.int16))
+        bodies.append(np.full(len(pts), body, np.int16))
     walls = np.concatenate(walls)
-    if solids:  # no fluid inside an obstacle or closer than 0.4·dx to it
+    if solids:  # no fluid inside a solid or closer than 0.4·dx to it
         keep = np.ones(len(fluid), bool)
-        for lo, hi in solids:
+        for _, lo, hi in solids:
             keep &= ~np.all((fluid > lo - 0.4 * case.particles.dx) & (fluid < hi + 0.4 * case.particles.dx), axis=1)
         fluid, fluid_surface = fluid[keep], fluid_surface[keep]
         fluid_block, fluid_volume = fluid_block[keep], fluid_volume[keep]

@@ -302,12 +302,73 @@ def _polyline(b, tank: Tank) -> np.ndarray:
     return poly if area > 0 else poly[::-1].copy()
 
 
-BAFFLE_SHAPES = {"vertical": _vertical, "arrow": _arrow, "polyline": _polyline}
+def plate_spans(b, bottom: float, top: float) -> list[tuple[float, float]]:
+    """The solid (lower, upper) pieces of a perforated plate spanning ``bottom``–``top``:
+    ``b.openings`` horizontal slots, each ``b.opening_height`` high (or, where that is 0, an
+    open fraction ``b.porosity`` of the plate shared among them), between ``openings + 1``
+    solid pieces of equal height, so the plate keeps a solid foot at its mount and a solid
+    edge at its free end.  No openings: one piece, the plain vertical plate."""
+    n = int(b.openings)
+    if n == 0:
+        return [(bottom, top)]
+    height = top - bottom
+    slot = b.opening_height if b.opening_height > 0 else b.porosity * height / n
+    solid = (height - n * slot) / (n + 1)
+    if solid <= 0:
+        raise GeometryError(f"openings: {n} openings of {slot:g} m leave no plate of the {height:g} m "
+                            "baffle; fewer or lower openings")
+    return [(bottom + k * (solid + slot), bottom + k * (solid + slot) + solid) for k in range(n + 1)]
 
 
-def baffle_polygon(baffle, tank: Tank) -> np.ndarray:
-    """Counter-clockwise outline of a baffle in the tank frame."""
-    return BAFFLE_SHAPES[baffle.shape](baffle, tank)
+def opening_height(b, height: float) -> float:
+    """Height [m] of each opening of a perforated plate ``height`` high (0: no openings)."""
+    if int(b.openings) == 0:
+        return 0.0
+    return b.opening_height if b.opening_height > 0 else b.porosity * height / int(b.openings)
+
+
+def _perforated(b, tank: Tank) -> list[np.ndarray]:
+    """A vertical plate with horizontal slots through it (:func:`plate_spans`), one polygon per
+    solid piece; with ``openings = 0`` the "vertical" plate itself."""
+    if b.height <= 0:
+        raise GeometryError("height: a perforated baffle needs height > 0")
+    x0, x1 = b.x - 0.5 * b.thickness, b.x + 0.5 * b.thickness
+    return [np.array([[x0, lo], [x1, lo], [x1, hi], [x0, hi]]) for lo, hi in plate_spans(b, *_mount_span(b, tank))]
+
+
+BAFFLE_SHAPES = {"vertical": _vertical, "arrow": _arrow, "polyline": _polyline, "perforated": _perforated}
+
+
+def baffle_polygons(baffle, tank: Tank) -> list[np.ndarray]:
+    """Counter-clockwise outlines of a baffle's solid pieces in the tank frame (one for every
+    shape but a perforated plate)."""
+    shape = BAFFLE_SHAPES[baffle.shape](baffle, tank)
+    return list(shape) if isinstance(shape, list) else [shape]
+
+
+PLATE_SHAPES_3D = ("vertical", "perforated")
+
+
+def baffle_boxes_3d(b, tank) -> list[tuple[np.ndarray, np.ndarray]]:
+    """A 3D tank's plate baffle as (lower, upper) boxes in the tank frame, one per solid piece
+    (:func:`plate_spans`): ``orientation = "transverse"`` a plate across the breadth at ``x``,
+    ``"longitudinal"`` one along the length at ``y``; ``thickness`` thick, ``height`` up from
+    the tank's lowest point (``mount = "bottom"``) or down from its top (``"roof"``), spanning
+    the tank's bounding box (particles outside a curved tank are left out when it is built)."""
+    if b.shape not in PLATE_SHAPES_3D:
+        raise GeometryError(f'shape: a 3D tank\'s baffles are plates, "vertical" or "perforated", not {b.shape!r}')
+    if b.height <= 0:
+        raise GeometryError("height: a plate baffle needs height > 0")
+    lower, upper = np.asarray(tank.lower, float), np.asarray(tank.upper, float)
+    bottom, top = (lower[2], lower[2] + b.height) if b.mount == "bottom" else (upper[2] - b.height, upper[2])
+    axis, at = (0, b.x) if b.orientation == "transverse" else (1, b.y)
+    boxes = []
+    for z0, z1 in plate_spans(b, bottom, top) if b.shape == "perforated" else [(bottom, top)]:
+        lo, hi = lower.copy(), upper.copy()
+        lo[axis], hi[axis] = at - 0.5 * b.thickness, at + 0.5 * b.thickness
+        lo[2], hi[2] = z0, z1
+        boxes.append((lo, hi))
+    return boxes
 
 
 def solid_particles(polygon: np.ndarray, spacing: float) -> np.ndarray:

@@ -17,7 +17,7 @@ from .frames import Kinematics, transform  # noqa: E402
 from .io import read_probes_csv, read_snapshots  # noqa: E402
 from .probes import impacts  # noqa: E402
 from .reference import probe_references  # noqa: E402
-from .setup import obstacle_boxes  # noqa: E402
+from .setup import solid_boxes  # noqa: E402
 
 
 def pressure_scale(case) -> tuple[float, float]:
@@ -134,7 +134,7 @@ def plot_snapshots_3d(path: Path, snapshots: list[dict], case, outline=None, cou
         sc = ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 2], s=size, c=values_of(snap, fluid), cmap=cmap,
                         vmin=vmin, vmax=vmax, linewidths=0)
         ax.plot(closed[:, 0], closed[:, 2], color="k", lw=0.6)
-        for lo, hi in obstacle_boxes(case):  # the obstacles' sections in the slice
+        for _, lo, hi in solid_boxes(case):  # the plate baffles' and obstacles' sections in the slice
             if lo[1] <= 0.5 * breadth <= hi[1]:
                 box = np.array([[lo[0], 0.5 * breadth, lo[2]], [hi[0], 0.5 * breadth, lo[2]],
                                 [hi[0], 0.5 * breadth, hi[2]], [lo[0], 0.5 * breadth, hi[2]],

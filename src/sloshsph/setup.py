@@ -22,8 +22,8 @@ import numpy as np
 from . import config
 from .boundaries import BOUNDARIES, WallPlacement, WallScales, WallTreatment
 from .errors import CaseError, GeometryError
-from .geometry import Tank, baffle_polygon, build_tank, fill_boxes, wall_particles
-from .geometry3d import fill_boxes_3d
+from .geometry import Tank, baffle_boxes_3d, baffle_polygons, build_tank, opening_height, fill_boxes, wall_particles
+from .geometry3d import fill_boxes_3d, solid_box_particles
 from .kernels import KERNELS, Kernel
 from .frames import transform
 from .motion import Motion, Table, build_motion
@@ -106,6 +106,14 @@ def obstacle_boxes(case) -> list[tuple[np.ndarray, np.ndarray]]:
     """The 3D obstacles as (lower, upper) corners [m] in the tank frame."""
     return [(np.array([b.x[0], b.y[0], b.z[0]], float), np.array([b.x[1], b.y[1], b.z[1]], float))
             for b in case.obstacle]
+
+
+def solid_boxes(case) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """3D: every solid box fixed to the tank as (body, lower, upper) in the tank frame, in body
+    order: each plate baffle's solid pieces (body k + 1), then the obstacles."""
+    tank = case.derived.tank
+    boxes = [(k + 1, lo, hi) for k, b in enumerate(case.baffle) for lo, hi in baffle_boxes_3d(b, tank)]
+    return boxes + [(1 + len(case.baffle) + k, lo, hi) for k, (lo, hi) in enumerate(obstacle_boxes(case))]
 
 
 def derive(case: config.Case) -> Parameters:
@@ -258,18 +266,35 @@ def check_geometry(case: Case) -> None:
     if len(set(names)) != len(names):
         raise CaseError("probe: probe names must be unique")
     for index, baffle in enumerate(case.baffle):
+        if baffle.orientation != "transverse" or baffle.y != 0.0:
+            key = "orientation" if baffle.orientation != "transverse" else "y"
+            raise CaseError(f"baffle.{index}.{key}: a 2D baffle stands at x (a plate's orientation and y are 3D)")
         try:
-            polygon = baffle_polygon(baffle, tank)
+            polygons = baffle_polygons(baffle, tank)
         except GeometryError as err:
             raise CaseError(f"baffle.{index}.{err}") from None
-        if not np.all(tank.contains(polygon, margin=-1e-6)):
+        if not all(np.all(tank.contains(polygon, margin=-1e-6)) for polygon in polygons):
             raise CaseError(f"baffle.{index}: the baffle reaches outside the tank")
+        check_openings(case, index, baffle)
     check_time_and_motion(case)
 
 
+def check_openings(case: Case, index: int, baffle) -> None:
+    """A perforated plate's openings must be resolved: at least two fluid particles across
+    each (one would squeeze through the wall particles' repulsion, or not at all)."""
+    if baffle.shape != "perforated" or baffle.openings == 0:
+        return
+    slot = opening_height(baffle, baffle.height)
+    dx = case.particles.dx
+    if slot < 2.0 * dx:
+        raise CaseError(f"baffle.{index}.openings: each opening is {slot:g} m high, less than two particle "
+                        f"spacings (dx = {dx:g} m); fewer openings, a larger porosity or a finer dx")
+
+
 def check_geometry_3d(case: Case, tank) -> None:
-    """:func:`check_geometry` of a 3D (box) tank: the size, the fill blocks, the probes, and
-    what 3D does not have yet (baffles, a sliding lid, a coupled structure) refused by name."""
+    """:func:`check_geometry` of a 3D tank: the size, the plate baffles and obstacles, the fill
+    blocks, the probes, and what 3D does not have yet (a sliding lid, a coupled structure,
+    shifting, the renormalised corrections) refused by name."""
     size = tank.upper - tank.lower
     dx = case.particles.dx
     if dx >= float(np.min(size)):
@@ -277,8 +302,19 @@ def check_geometry_3d(case: Case, tank) -> None:
                         f"{size[2]:g} m)")
     if not case.fill:
         raise CaseError("fill: the case has no fluid; add a [[fill]] block")
-    if case.baffle:
-        raise CaseError("baffle: a 3D tank's baffles and obstacles are [[obstacle]] boxes (x, y, z ranges)")
+    for index, baffle in enumerate(case.baffle):
+        try:
+            baffle_boxes_3d(baffle, tank)
+        except GeometryError as err:
+            raise CaseError(f"baffle.{index}.{err}") from None
+        axis, name = (0, "x") if baffle.orientation == "transverse" else (1, "y")
+        at = getattr(baffle, name)
+        if not (tank.lower[axis] < at - 0.5 * baffle.thickness and at + 0.5 * baffle.thickness < tank.upper[axis]):
+            raise CaseError(f"baffle.{index}.{name}: the {baffle.orientation} plate at {name} = {at:g} m "
+                            f"reaches outside the tank ({tank.lower[axis]:g}..{tank.upper[axis]:g} m)")
+        if baffle.height > size[2] + 1e-9:
+            raise CaseError(f"baffle.{index}.height: {baffle.height:g} m is taller than the tank ({size[2]:g} m)")
+        check_openings(case, index, baffle)
     for index, box in enumerate(case.obstacle):
         lo, hi = np.array([box.x[0], box.y[0], box.z[0]]), np.array([box.x[1], box.y[1], box.z[1]])
         if np.any(lo < -1e-9) or np.any(hi > size + 1e-9):
@@ -532,11 +568,13 @@ def estimate(case: Case, threads: int) -> Estimate:
             extent = [max(0.0, min(box[2 * a + 1], size[a]) - max(box[2 * a], 0.0)) for a in range(3)]
             volume += extent[0] * extent[1] * extent[2]
         fluid = volume / dx ** 3
-        walls = len(tank.wall_particles(spacing, d.walls.layers, d.walls.first_offset))
+        walls = len(tank.wall_particles(spacing, d.walls.layers, d.walls.first_offset)) + \
+            sum(len(solid_box_particles(lo, hi, spacing, d.walls.layers, d.walls.first_offset))
+                for _, lo, hi in solid_boxes(case))
         per_particle, rate = BYTES_PER_PARTICLE_3D, RATE_PER_THREAD_3D
     else:
         fluid_area = sum(_area(_clip(tank.vertices, box)) for box in d.fill_boxes)
-        baffles = [baffle_polygon(b, tank) for b in case.baffle]
+        baffles = [polygon for b in case.baffle for polygon in baffle_polygons(b, tank)]
         fluid_area = max(fluid_area - sum(_area(p) for p in baffles), 0.0)
         # the tank's wall layers are cheap to lay out (a line per layer): counted exactly; a baffle's
         # outline and interior lattice by its perimeter and area

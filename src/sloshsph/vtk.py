@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 
 from .frames import Kinematics, transform
-from .geometry import baffle_polygon
+from .geometry import baffle_polygons
 from .geometry3d import box_faces
-from .setup import obstacle_boxes
+from .setup import solid_boxes
 from .io import atomic_write_text, read_snapshots
 
 
@@ -79,7 +79,7 @@ def outlines(case) -> list[np.ndarray]:
     """Closed outlines (tank frame) of the tank and each baffle, (k, 2) arrays."""
     tank = case.derived.tank
     shapes = [np.asarray(tank.vertices, float)]
-    shapes += [np.asarray(baffle_polygon(b, tank), float) for b in case.baffle]
+    shapes += [np.asarray(polygon, float) for b in case.baffle for polygon in baffle_polygons(b, tank)]
     return [np.vstack([s, s[:1]]) for s in shapes]
 
 
@@ -132,7 +132,7 @@ def write_vtk(out: Path, case, snapshots: list[dict] | None = None) -> Path | No
 def _write_vtk_3d(out: Path, folder: Path, case, snapshots: list[dict]) -> Path:
     """:func:`write_vtk` of a 3D case: the particles as in 2D (their three coordinates), the
     tank's wall faces and its obstacles' as polygons (``vtk/tank_NNNNNN.vtp``, series ``tank.pvd``)."""
-    faces = case.derived.tank.faces() + [f for lo, hi in obstacle_boxes(case) for f in box_faces(lo, hi)]
+    faces = case.derived.tank.faces() + [f for _, lo, hi in solid_boxes(case) for f in box_faces(lo, hi)]
     particles, frames = [], []
     for k, snap in enumerate(snapshots):
         x = snap["x"]

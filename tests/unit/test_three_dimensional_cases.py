@@ -197,6 +197,70 @@ def test_a_case_with_an_obstacle_reports_its_load_as_a_body():
     assert probes.pressure_points_tank[0] == pytest.approx([2.3955 - case.derived.h, 0.5, 0.021])
 
 
+PLATES = ['baffle=[{shape = "perforated", x = 0.2, height = 0.25, thickness = 0.01, openings = 2, porosity = 0.4}, '
+          '{shape = "vertical", orientation = "longitudinal", y = 0.1, height = 0.1, thickness = 0.01, mount = "roof"}]']
+
+
+@pytest.mark.parametrize("walls", [["sph.boundary='dynamic'"], ["sph.wall_pressure='zero'"]])
+@pytest.mark.parametrize("shape", [[], ["tank.shape='cylinder'", "tank.breadth=0.3", "probe=[]"]])
+def test_3d_plate_baffles_are_wall_particles_in_their_boxes_with_fluid_in_the_openings(walls, shape):
+    """A transverse perforated plate (two 0.05 m slots in 0.25 m) and a roof-mounted
+    longitudinal plate crossing it, in the box and in a cylinder: every plate particle lies in
+    its plate's boxes and inside the tank, none is closer than half a spacing to another wall
+    particle (the tank's walls and the crossing plate), no fluid lies in a plate, and the
+    lower slot holds fluid on both sides of the plate's plane."""
+    from scipy.spatial import cKDTree
+
+    from sloshsph.geometry import baffle_boxes_3d
+
+    case = resolve_case("hydrostatic-3d", PLATES + walls + shape)
+    engine = Engine(case)
+    s = engine.particles
+    spacing = case.derived.walls.spacing
+    walls_x = s.x[s.kind == WALL]
+    assert cKDTree(walls_x).query(walls_x, k=2)[0][:, 1].min() >= 0.5 * spacing - 1e-12
+    fluid = s.x[s.kind == 0]
+    for k, baffle in enumerate(case.baffle):
+        boxes = baffle_boxes_3d(baffle, engine.tank)
+        mine = s.x[(s.kind == WALL) & (s.body == k + 1)]
+        assert len(mine) > 0 and np.all(engine.tank.contains(mine, margin=0.0))
+        within = np.zeros(len(mine), bool)
+        for lo, hi in boxes:
+            within |= np.all((mine >= lo - 1e-12) & (mine <= hi + 1e-12), axis=1)
+            assert not np.any(np.all((fluid > lo) & (fluid < hi), axis=1))
+        assert within.all()
+    (_, top0), (bottom1, _) = [(lo[2], hi[2]) for lo, hi in baffle_boxes_3d(case.baffle[0], engine.tank)][:2]
+    assert top0 == pytest.approx(0.05) and bottom1 == pytest.approx(0.1)  # solid 0.05, slot 0.05, ...
+    dx = case.particles.dx  # the lattice's columns nearest the plate, on both sides, in the slot
+    for side in (-1.0, 1.0):
+        slot = (np.abs(fluid[:, 0] - (0.2 + side * 0.5 * dx)) < 0.5 * dx + 1e-9) & (fluid[:, 2] > top0) & \
+            (fluid[:, 2] < bottom1)
+        assert slot.sum() > 0
+    from sloshsph.probes import ForceSet
+
+    assert "baffle1_fz" in ForceSet(engine).names
+
+
+@pytest.mark.parametrize("override,key", [
+    ('baffle=[{shape = "arrow", x = 0.2, height = 0.1, thickness = 0.01, head_width = 0.04}]', "baffle.0.shape"),
+    ('baffle=[{shape = "vertical", x = 0.45, height = 0.1, thickness = 0.01}]', "baffle.0.x"),
+    ('baffle=[{shape = "vertical", orientation = "longitudinal", y = 0.2, height = 0.1, thickness = 0.01}]',
+     "baffle.0.y"),
+    ('baffle=[{shape = "vertical", x = 0.2, height = 0.4, thickness = 0.01}]', "baffle.0.height"),
+    ('baffle=[{shape = "perforated", x = 0.2, height = 0.1, thickness = 0.01, openings = 3}]', "baffle.0.openings"),
+])
+def test_bad_3d_plates_name_the_key(override, key):
+    with pytest.raises(CaseError) as err:
+        resolve_case("hydrostatic-3d", [override])
+    assert str(err.value).startswith(key) and "\n" not in str(err.value), str(err.value)
+
+
+def test_a_2d_baffle_refuses_the_3d_plate_keys():
+    with pytest.raises(CaseError, match=r"^baffle\.0\.orientation"):
+        resolve_case("kishev-2006", ['baffle=[{shape = "vertical", x = 0.3, height = 0.1, thickness = 0.006, '
+                                     'orientation = "longitudinal"}]'])
+
+
 @pytest.mark.parametrize("mode", [(1, 0), (0, 1), (1, 1)])
 def test_the_3d_mode_start_is_the_linear_modes_velocity(mode):
     """Faltinsen & Timokha's potential: divergence-free (central differences, 1e-6 of its

@@ -73,7 +73,7 @@ class Context:
 
 
 def _registry() -> dict[str, Callable[[Context], Outcome]]:
-    from . import boundaries, cavity, convergence, dam_break, schemes, sloshing, structures
+    from . import boundaries, cavity, convergence, dam_break, orifice, schemes, sloshing, structures
 
     return {
         "dam-break-koshizuka": dam_break.koshizuka,
@@ -88,6 +88,7 @@ def _registry() -> dict[str, Callable[[Context], Outcome]]:
         "spheric-10": sloshing.spheric10,
         "bredmose-h10": sloshing.bredmose,
         "kishev-baffles": sloshing.kishev_baffles,
+        "orifice-discharge": orifice.orifice_discharge,
         "spheric-9": structures.spheric9,
         "boundaries": boundaries.boundaries,
         "schemes": schemes.schemes,
