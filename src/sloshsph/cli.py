@@ -1,5 +1,5 @@
-"""Command line: ``sloshsph cases | run | show-config | compare | validate | sweep | plot | animate |
-vtk``.
+"""Command line: ``sloshsph cases | run | show-config | compare | validate | sweep | optimize | plot |
+animate | vtk``.
 
 Exit status: 0 success, 1 the simulation failed (blow-up; outputs so far are kept), 2 bad
 input (the message names the key), 130 interrupted.
@@ -288,6 +288,99 @@ def sweep_command(study: str = typer.Argument(None, help="built-in study name or
         console.print(f"[bold red]{len(outcome.failed)} run(s) failed:[/] {', '.join(outcome.failed)} "
                       f"(errors in {out / 'results.csv'})", highlight=False)
         raise typer.Exit(1)
+
+
+@app.command("optimize")
+def optimize_command(design: str = typer.Argument(None, help="built-in design name or design TOML file"),
+                     output: Path = typer.Option(None, "-o", "--output", help="design folder (default out/<design>)"),
+                     trials: Optional[int] = typer.Option(None, "--trials", min=1,
+                                                          help="the budget: trials to run (default: the design's trials)"),
+                     set_: Optional[List[str]] = typer.Option(None, "--set",
+                                                              help="override a key of the base case of every trial (repeatable)"),
+                     scheduler: Optional[str] = typer.Option(None, "--scheduler",
+                                                             help="address of a running Dask scheduler, e.g. tcp://host:8786"),
+                     workers: Optional[int] = typer.Option(None, "--workers", min=1,
+                                                           help="local cluster: worker processes (default: one per core)"),
+                     threads: Optional[int] = typer.Option(None, "--threads-per-run", min=1,
+                                                           help="Numba threads per run (default: cores / runs at once on each machine)"),
+                     resume: bool = typer.Option(False, "--resume", help="continue the design in the folder"),
+                     serial: bool = typer.Option(False, "--serial", help="one trial after another in this process (no Dask)"),
+                     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
+                     list_: bool = typer.Option(False, "--list", help="list the built-in designs")) -> None:
+    """Search case keys for the best design (Optuna: TPE, NSGA-II for several objectives), the
+    trials run on all cores or a Dask cluster."""
+    from .optimize import builtin_design_names, check_output, load_design, run_design
+
+    if list_:
+        for name in builtin_design_names():
+            out_console.print(name)
+        return
+    if design is None:
+        _fail("optimize: give a design file or a built-in design (sloshsph optimize --list)")
+    if scheduler and serial:
+        _fail("--serial and --scheduler exclude each other")
+    try:
+        spec = load_design(design, set_ or [])
+        out = output if output is not None else Path("out") / spec.name
+        check_output(spec, out, resume)
+    except (StudyError, CaseError) as err:
+        _fail(str(err))
+    budget = trials or spec.trials
+    where = "this process" if serial else (scheduler or f"a local Dask cluster ({workers or 'one worker per core'})")
+    goal = ", ".join(f"{d} {o}" for o, d in zip(spec.objectives, spec.directions))
+    console.print(f"[bold]{escape(spec.name)}[/]: {budget} trials of {escape(spec.base)} ({spec.sampler}, seed "
+                  f"{spec.seed}; {escape(goal)}) on {where}", highlight=False, soft_wrap=True)
+    try:
+        outcome = run_design(spec, out, trials=trials, scheduler=scheduler, workers=workers, threads=threads,
+                             resume=resume, serial=serial, progress=not quiet, console=console)
+    except (StudyError, CaseError) as err:
+        _fail(str(err))
+    _print_design(spec, outcome)
+    if outcome.interrupted:
+        again = " ".join(["sloshsph optimize", design, "-o", str(out), *(f"--set {s}" for s in set_ or []),
+                          *([f"--trials {trials}"] if trials else []), "--resume"])
+        console.print(f"[bold yellow]interrupted:[/] {outcome.done_before + outcome.ran} of {outcome.budget} trials "
+                      f"run; the journal and trials.csv are kept. Continue with: {escape(again)}",
+                      highlight=False, soft_wrap=True)
+        raise typer.Exit(130)
+    if outcome.best is None:
+        console.print(f"[bold red]no trial completed within the constraints[/] (errors in {out / 'trials.csv'})",
+                      highlight=False)
+        raise typer.Exit(1)
+
+
+def _print_design(spec, outcome) -> None:
+    """The Pareto trials (one objective: the five best) as a table, then where the outputs are."""
+    from .plots import short_label
+
+    table = Table(show_header=True, header_style="bold", title="Pareto front" if len(spec.objectives) > 1 else None)
+    table.add_column("trial", no_wrap=True)
+    for col in (*spec.keys, *spec.objectives):
+        table.add_column(col, overflow="fold", max_width=28)
+    done = [r for r in outcome.rows if r["status"] == "completed"]
+    if len(spec.objectives) == 1:
+        sign = 1.0 if spec.directions[0] == "minimize" else -1.0
+        shown = sorted(done, key=lambda r: sign * r["metrics"][spec.objectives[0]])[:5]
+    else:
+        shown = [r for r in done if r["trial"] in outcome.pareto]
+    for row in shown:
+        mark = " *" if outcome.best is not None and row["trial"] == outcome.best["trial"] else ""
+        table.add_row(f"{row['trial']}{mark}", *(escape(short_label(row["params"][k])) for k in spec.keys),
+                      *(f"{row['metrics'][o]:.4g}" for o in spec.objectives))
+    if shown:
+        out_console.print(table)
+    counts = ", ".join(f"{outcome.count(s)} {s}" for s in ("completed", "infeasible", "failed", "refused",
+                                                          "interrupted") if outcome.count(s))
+    before = f", {outcome.done_before} before" if outcome.done_before else ""
+    where = outcome.out
+    files = [f"trials: {where / 'trials.csv'}"]
+    if outcome.best is not None:
+        files.append(f"best (trial {outcome.best['trial']}): {where / 'best.toml'}")
+    if (where / "report.html").is_file() and not outcome.interrupted:
+        files.append(f"report: {where / 'report.html'}")
+    console.print(f"{outcome.ran} trial(s) run in {outcome.wall_seconds:.1f} s{before} ({counts or 'none'})"
+                  + (f"; stopped early: {outcome.note}" if outcome.note else "") + "; " + "  ".join(files),
+                  highlight=False, soft_wrap=True)
 
 
 def _print_study(spec, outcome) -> None:

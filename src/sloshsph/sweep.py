@@ -51,6 +51,7 @@ tank into an empty cache: probes.csv, forces.csv and summary.json of a run and o
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import csv
 import io
@@ -325,7 +326,7 @@ def metrics_of(result, columns: list[str], start: float = 0.0) -> dict[str, floa
 
 
 def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns: list[str],
-            threads: int | dict | None = None, metrics_from: float = 0.0) -> dict:
+            threads: int | dict | None = None, metrics_from: float = 0.0, evaluate=None) -> dict:
     """Run one case of a study (on a Dask worker or here) and return its row.
 
     ``threads``: Numba threads for this run; a dict {host: worker threads on that host} lets
@@ -333,6 +334,9 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
     to the load as the run goes (:mod:`sloshsph.threads`); a count is kept as it is.  A run that fails (blow-up, bad
     input, any error) returns a row with status "failed" and the error; only an interrupt
     propagates.  ``run.json`` is written last, atomically: the run is complete when it exists.
+    ``evaluate``: a custom evaluator ``evaluate(case_data, folder) -> {column: value}`` called
+    instead of the simulation, once the case has resolved (``sloshsph optimize``'s ``runner``
+    hook); a column it leaves out is NaN.
     """
     import numba
 
@@ -344,11 +348,15 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
     start = time.perf_counter()
     try:
         case = resolve_case(case_data)
-        # a count the user gave is kept; the default share of the machine adapts to the load
-        result = run(case, folder, progress=False, threads=threads if isinstance(threads, int) else None)
-        if result.summary["status"] == "interrupted":
-            raise KeyboardInterrupt
-        row["metrics"] = metrics_of(result, columns, metrics_from)
+        if evaluate is not None:
+            values = evaluate(copy.deepcopy(case_data), folder)
+            row["metrics"] = {c: _number(values.get(c, math.nan)) for c in columns}
+        else:
+            # a count the user gave is kept; the default share of the machine adapts to the load
+            result = run(case, folder, progress=False, threads=threads if isinstance(threads, int) else None)
+            if result.summary["status"] == "interrupted":
+                raise KeyboardInterrupt
+            row["metrics"] = metrics_of(result, columns, metrics_from)
     except KeyboardInterrupt:
         raise
     except RunFailed as err:
@@ -359,6 +367,14 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
     row["threads"] = numba.get_num_threads()
     write_run_file(folder, row)
     return row
+
+
+def _number(value) -> float:
+    """A metric value as a float (None and what is not a number: NaN)."""
+    try:
+        return math.nan if value is None or isinstance(value, bool) else float(value)
+    except (TypeError, ValueError):
+        return math.nan
 
 
 def _set_threads(numba, threads) -> None:
@@ -599,10 +615,14 @@ def _run_serial(study, out, todo, rows, ran, threads, bar) -> None:
         _record(study, out, rows, ran, row, bar)
 
 
-def _run_dask(study, out, todo, rows, ran, scheduler, workers, threads, bar) -> None:
+@contextlib.contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None):
+    """A Dask client: of the running scheduler at ``scheduler``, or of a ``LocalCluster`` of
+    ``workers`` single-threaded processes (default: one per core) on 127.0.0.1, closed (with
+    the local cluster) on exit.  Shared by ``sweep`` and ``optimize``."""
     import logging
 
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, LocalCluster
 
     cluster = None
     if scheduler:
@@ -619,6 +639,27 @@ def _run_dask(study, out, todo, rows, ran, scheduler, workers, threads, bar) -> 
                                silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def worker_slots(client) -> int:
+    """The tasks the cluster runs at once (its workers' threads)."""
+    return sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()) or 1
+
+
+def _run_dask(study, out, todo, rows, ran, scheduler, workers, threads, bar) -> None:
+    with dask_client(scheduler, workers) as client:
+        _run_on(client, study, out, todo, rows, ran, threads, bar)
+
+
+def _run_on(client, study, out, todo, rows, ran, threads, bar) -> None:
+    from distributed import as_completed
+
+    try:
         if threads is None:
             threads = _threads_by_host(client)
         futures = {}
@@ -627,7 +668,7 @@ def _run_dask(study, out, todo, rows, ran, scheduler, workers, threads, bar) -> 
                                    run.name, run.params, study.metrics, threads, study.metrics_from, pure=False,
                                    key=f"sloshsph-{study.name}-{run.name}-{os.getpid()}-{time.time_ns()}")
             futures[future] = run
-        slots = sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()) or 1
+        slots = worker_slots(client)
         if bar is not None:
             bar.running(min(slots, len(todo)))
         for future in as_completed(futures):
@@ -646,9 +687,6 @@ def _run_dask(study, out, todo, rows, ran, scheduler, workers, threads, bar) -> 
             client.cancel(list(futures)) if "futures" in locals() else None
         except Exception:  # noqa: BLE001 — shutting down anyway
             pass
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def _threads_by_host(client) -> dict[str, int]:
