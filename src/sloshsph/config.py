@@ -126,6 +126,9 @@ class FillBlock(_Section):
     y: Union[Pair, None] = Field(None, description="[y0, y1] of a fluid block [m] (tank frame)")
     z: Union[Pair, None] = Field(None, description="3D: [z0, z1] of a fluid block [m] (tank frame; z up)")
     depth: Union[float, None] = Field(None, gt=0, description="full-width layer of this depth [m]")
+    volume: Union[float, None] = Field(None, gt=0, description="a layer holding this volume [m³; 2D: m² per metre "
+                                       "of depth], its depth found from the tank's shape (replaced by that depth "
+                                       "when the case is resolved)")
     wave_amplitude: float = Field(0.0, description="depth layer: surface starts as depth + a·cos(nπx/L) [m]")
     wave_mode: int = Field(1, ge=0, description="depth layer: sloshing mode n of the initial surface [-] (3D: "
                            "the mode number m along x)")
@@ -138,8 +141,14 @@ class FillBlock(_Section):
 
     @model_validator(mode="after")
     def _one_form(self):
+        if self.volume is not None:
+            if self.depth is not None or self.x is not None or self.y is not None or self.z is not None:
+                raise ValueError("give either volume, depth or x/y, not two of them")
+            if self.wave_amplitude:
+                raise ValueError("wave_amplitude needs a depth layer (give depth, not volume)")
+            return self
         if self.depth is None and (self.x is None or self.y is None):
-            raise ValueError("give either depth or both x = [x0, x1] and y = [y0, y1]")
+            raise ValueError("give either depth, volume or both x = [x0, x1] and y = [y0, y1]")
         if self.depth is not None and (self.x is not None or self.y is not None or self.z is not None):
             raise ValueError("give either depth or x/y, not both")
         if self.wave_amplitude and self.depth is None:

@@ -18,7 +18,7 @@ from numba import njit, prange
 
 from .errors import GeometryError
 from .frames import tank_frame_point
-from .geometry3d import box_tank, cylinder_tank, mesh_tank, prismatic_tank
+from .geometry3d import box_tank, clip_polygon, cylinder_tank, mesh_tank, polygon_area, prismatic_tank
 
 
 @dataclass
@@ -45,6 +45,11 @@ class Tank:
     @property
     def upper(self) -> np.ndarray:
         return self.vertices.max(axis=0)
+
+    def volume_below(self, level: float) -> float:
+        """The tank's area below y = ``level`` [m², per metre of depth]."""
+        (x0, y0), (x1, _) = self.lower, self.upper
+        return polygon_area(clip_polygon(self.vertices, (x0 - 1.0, x1 + 1.0, y0 - 1.0, level)))
 
     def wall_polylines(self) -> list[tuple[np.ndarray, bool]]:
         """Wall lines as (points, closed) in counter-clockwise order.
@@ -196,6 +201,20 @@ def _cached_mesh(file: str, scale: float, source_dir: str, options):
 # ------------------------------------------------------------------------------------------
 # the fluid: fill blocks
 # ------------------------------------------------------------------------------------------
+def layer_depth(tank, volume: float) -> float:
+    """The depth [m] of a layer from the tank's lowest point that holds ``volume`` [m³; 2D:
+    m² per metre], from the tank's ``volume_below`` (Brent's root of volume_below − volume)."""
+    from scipy.optimize import brentq
+
+    bottom, top = float(tank.lower[-1]), float(tank.upper[-1])
+    full = tank.volume_below(top)
+    if volume >= full:
+        unit = "m²" if tank.dim == 2 else "m³"
+        raise GeometryError(f"volume: {volume:g} {unit} is not less than the tank holds ({full:.4g} {unit})")
+    level = brentq(lambda z: tank.volume_below(z) - volume, bottom, top, xtol=1e-12 * max(top - bottom, 1.0))
+    return float(level - bottom)
+
+
 def fill_boxes(tank: Tank, fill) -> list[tuple[float, float, float, float]]:
     """Fluid blocks (the ``[[fill]]`` options) as (x0, x1, y0, y1) in the tank frame [m]; a
     ``depth`` block spans the tank's width from its lowest point (clipped to the outline when

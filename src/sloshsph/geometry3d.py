@@ -75,6 +75,10 @@ class BoxTank:
         """The bottom's height under (x, y) [m]."""
         return 0.0
 
+    def volume_below(self, level: float) -> float:
+        """The tank's volume below z = ``level`` [m³]."""
+        return float(self.size[0] * self.size[1] * np.clip(level, 0.0, self.size[2]))
+
     def roof_at(self, x: float, y: float | None = None) -> float:
         return float(self.size[2])
 
@@ -180,6 +184,36 @@ def _inside_polygon(points: np.ndarray, verts: np.ndarray) -> np.ndarray:
     return inside
 
 
+def clip_polygon(polygon: np.ndarray, box) -> np.ndarray:
+    """A polygon clipped to the rectangle ``box`` = (x0, x1, y0, y1) (Sutherland & Hodgman 1974)."""
+    x0, x1, y0, y1 = box
+    edges = [(0, x0, 1.0), (0, x1, -1.0), (1, y0, 1.0), (1, y1, -1.0)]  # axis, value, inside side
+    points = [tuple(p) for p in polygon]
+    for axis, value, side in edges:
+        if not points:
+            break
+        clipped = []
+        for k, cur in enumerate(points):
+            prev = points[k - 1]
+            inside_cur = side * (cur[axis] - value) >= 0
+            inside_prev = side * (prev[axis] - value) >= 0
+            if inside_cur != inside_prev:
+                f = (value - prev[axis]) / (cur[axis] - prev[axis])
+                clipped.append(tuple(prev[a] + f * (cur[a] - prev[a]) for a in range(2)))
+            if inside_cur:
+                clipped.append(cur)
+        points = clipped
+    return np.asarray(points, float).reshape(-1, 2)
+
+
+def polygon_area(polygon: np.ndarray) -> float:
+    """The area of a simple polygon (the shoelace formula)."""
+    if len(polygon) < 3:
+        return 0.0
+    x, y = polygon[:, 0], polygon[:, 1]
+    return 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
+
+
 @dataclass
 class PrismaticTank(SolidTank):
     """A section (a convex polygon in the y–z plane, counter-clockwise) extruded along x over
@@ -217,6 +251,11 @@ class PrismaticTank(SolidTank):
 
     def roof_at(self, x: float, y: float | None = None) -> float:
         return float(self._crossings(0.5 * (self.lower[1] + self.upper[1]) if y is None else y).max())
+
+    def volume_below(self, level: float) -> float:
+        """The tank's volume below z = ``level`` [m³]: the section clipped there, times the length."""
+        (y0, z0), (y1, _) = self.section.min(axis=0), self.section.max(axis=0)
+        return polygon_area(clip_polygon(self.section, (y0 - 1.0, y1 + 1.0, z0 - 1.0, level))) * self.length
 
     def faces(self) -> list[np.ndarray]:
         ends = [np.column_stack([np.full(len(self.section), x), self.section]) for x in (0.0, self.length)]
@@ -258,6 +297,13 @@ class CylinderTank(SolidTank):
     def roof_at(self, x: float, y: float | None = None) -> float:
         return float(self.diameter - self.floor_at(x, y))
 
+    def volume_below(self, level: float) -> float:
+        """The tank's volume below z = ``level`` [m³]: the circular segment of height h,
+        r²·acos((r − h)/r) − (r − h)·sqrt(2rh − h²), times the length."""
+        r = 0.5 * self.diameter
+        h = float(np.clip(level, 0.0, self.diameter))
+        return float((r * r * np.arccos((r - h) / r) - (r - h) * np.sqrt(max(2 * r * h - h * h, 0.0))) * self.length)
+
     def faces(self) -> list[np.ndarray]:
         r = 0.5 * self.diameter
         angles = np.linspace(0.0, 2 * np.pi, self.segments, endpoint=False)
@@ -294,6 +340,23 @@ class MeshTank(SolidTank):
         for k in range(0, len(points), 200_000):  # trimesh's query holds a few arrays per point
             out[k:k + 200_000] = -signed_distance(self.mesh, points[k:k + 200_000])  # trimesh: + inside
         return out
+
+    def volume_below(self, level: float) -> float:
+        """The tank's volume below z = ``level`` [m³]: the surface cut there (trimesh's plane
+        slice, left open), and by the divergence theorem with F = (0, 0, z − level) the volume
+        is Σ (z̄ − level)·n_z·A over its triangles (centroid height z̄, outward area vector
+        n·A) — the open cut in the plane adds nothing, F vanishing there."""
+        if level <= 0.0:
+            return 0.0
+        if level >= self._upper[2]:
+            return float(self.mesh.volume)
+        from trimesh.intersections import slice_faces_plane
+
+        vertices, faces = slice_faces_plane(self.mesh.vertices, self.mesh.faces, plane_normal=np.array([0.0, 0.0, -1.0]),
+                                            plane_origin=np.array([0.0, 0.0, level]))[:2]
+        tri = np.asarray(vertices, float)[faces]
+        area_z = 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])[:, 2]
+        return float(np.sum((tri[:, :, 2].mean(axis=1) - level) * area_z))
 
     def _heights(self, x: float, y: float) -> np.ndarray:
         top = float(self._upper[2]) + 1.0

@@ -22,8 +22,8 @@ import numpy as np
 from . import config
 from .boundaries import BOUNDARIES, WallPlacement, WallScales, WallTreatment
 from .errors import CaseError, GeometryError
-from .geometry import Tank, baffle_boxes_3d, baffle_polygons, build_tank, opening_height, fill_boxes, wall_particles
-from .geometry3d import fill_boxes_3d, solid_box_particles
+from .geometry import Tank, baffle_boxes_3d, baffle_polygons, build_tank, layer_depth, opening_height, fill_boxes, wall_particles
+from .geometry3d import clip_polygon, fill_boxes_3d, polygon_area, solid_box_particles
 from .kernels import KERNELS, Kernel
 from .frames import transform
 from .motion import Motion, Table, build_motion
@@ -207,8 +207,28 @@ def resolve_case(source: str | Path | dict, overrides: list | None = None, dx: f
     ``--set`` takes them, or (key, value) pairs — validated against the schema, the geometry
     and the time step; every problem is a :class:`~sloshsph.errors.CaseError` naming the key."""
     case = config.validate_case(source, overrides, dx=dx, end_time=end_time, model=Case)
+    if any(block.volume is not None for block in case.fill):
+        case = _volumes_as_depths(case)
     check_geometry(case)
     return case
+
+
+def _volumes_as_depths(case: Case) -> Case:
+    """The case with each ``[[fill]] volume`` replaced by the depth of the layer that holds it
+    (:func:`sloshsph.geometry.layer_depth`), so that everything downstream sees a depth layer."""
+    try:
+        tank = build_tank(case.tank, case.case.source_dir)
+    except GeometryError as err:
+        raise CaseError(str(err)) from None
+    data = config.drop_none(case.model_dump())
+    for index, block in enumerate(case.fill):
+        if block.volume is not None:
+            try:
+                data["fill"][index]["depth"] = layer_depth(tank, block.volume)
+            except GeometryError as err:
+                raise CaseError(f"fill.{index}.{err}") from None
+            del data["fill"][index]["volume"]
+    return config.validate_case(data, model=Case)
 
 
 def check_geometry(case: Case) -> None:
@@ -518,35 +538,6 @@ def _duration(seconds: float) -> str:
     return f"{seconds / 86400:.1f} days"
 
 
-def _clip(polygon: np.ndarray, box) -> np.ndarray:
-    """A polygon clipped to the rectangle ``box`` = (x0, x1, y0, y1) (Sutherland & Hodgman 1974)."""
-    x0, x1, y0, y1 = box
-    edges = [(0, x0, 1.0), (0, x1, -1.0), (1, y0, 1.0), (1, y1, -1.0)]  # axis, value, inside side
-    points = [tuple(p) for p in polygon]
-    for axis, value, side in edges:
-        if not points:
-            break
-        clipped = []
-        for k, cur in enumerate(points):
-            prev = points[k - 1]
-            inside_cur = side * (cur[axis] - value) >= 0
-            inside_prev = side * (prev[axis] - value) >= 0
-            if inside_cur != inside_prev:
-                f = (value - prev[axis]) / (cur[axis] - prev[axis])
-                clipped.append(tuple(prev[a] + f * (cur[a] - prev[a]) for a in range(2)))
-            if inside_cur:
-                clipped.append(cur)
-        points = clipped
-    return np.asarray(points, float).reshape(-1, 2)
-
-
-def _area(polygon: np.ndarray) -> float:
-    if len(polygon) < 3:
-        return 0.0
-    x, y = polygon[:, 0], polygon[:, 1]
-    return 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
-
-
 def estimate(case: Case, threads: int) -> Estimate:
     """Particles, grid, memory, steps and wall time of a run of ``case``, from its geometry
     alone (no fluid particle is built): the fluid is the fill blocks' area inside the tank less
@@ -573,13 +564,13 @@ def estimate(case: Case, threads: int) -> Estimate:
                 for _, lo, hi in solid_boxes(case))
         per_particle, rate = BYTES_PER_PARTICLE_3D, RATE_PER_THREAD_3D
     else:
-        fluid_area = sum(_area(_clip(tank.vertices, box)) for box in d.fill_boxes)
+        fluid_area = sum(polygon_area(clip_polygon(tank.vertices, box)) for box in d.fill_boxes)
         baffles = [polygon for b in case.baffle for polygon in baffle_polygons(b, tank)]
-        fluid_area = max(fluid_area - sum(_area(p) for p in baffles), 0.0)
+        fluid_area = max(fluid_area - sum(polygon_area(p) for p in baffles), 0.0)
         # the tank's wall layers are cheap to lay out (a line per layer): counted exactly; a baffle's
         # outline and interior lattice by its perimeter and area
         walls = len(wall_particles(tank, spacing, d.walls.layers, d.walls.first_offset)) + \
-            sum(_area(p) / spacing ** 2 + _perimeter(p) / spacing for p in baffles)
+            sum(polygon_area(p) / spacing ** 2 + _perimeter(p) / spacing for p in baffles)
         fluid = fluid_area / dx ** 2
         per_particle, rate = BYTES_PER_PARTICLE, RATE_PER_THREAD
     radius = d.kernel.support * max(d.h, d.walls.h)

@@ -193,6 +193,18 @@ def test_the_builtin_design_loads():
     resolve_case(design.case_data({"baffle.0.height": 0.1, "baffle.0.x": 0.3, "baffle.0.shape": "arrow"}))
 
 
+def test_the_builtin_tld_design_resolves_at_its_corners():
+    from sloshsph.optimize import builtin_design_names
+
+    assert "tld-design" in builtin_design_names()
+    design = load_design("tld-design")
+    assert design.objectives == ["damping_ratio"] and design.directions == ["maximize"]
+    for depth in (0.015, 0.05):
+        for width in (0.15, 0.3):
+            case = resolve_case(design.case_data({"fill.0.depth": depth, "tank.width": width}))
+            assert case.motion.type == "structure" and case.tank.width == width and case.fill[0].depth == depth
+
+
 # --------------------------------------------------------------------------------------------
 # the search, on the analytic toy
 # --------------------------------------------------------------------------------------------

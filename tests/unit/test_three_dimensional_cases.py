@@ -368,3 +368,36 @@ def test_spheric10_in_3d_is_the_2d_case_mirrored():
         z2 = e2.to_lab_frame(np.array([[0.0, 0.093]]))[0, 1]
         z3 = e3.to_lab_frame(np.array([[0.9, 0.031, 0.093]]))[0, 2]
         assert z3 == pytest.approx(z2, abs=1e-12)
+
+
+def test_a_fill_by_volume_is_the_layer_that_holds_it(tmp_path):
+    """``[[fill]] volume``: the layer's depth from the tank's shape, against closed forms — a
+    box V/(L·B); a horizontal cylinder half full at its radius, a quarter of the way up where
+    the circular segment r²(θ − sin θ·cos θ) holds the volume; the 2D chamfered tank's section;
+    a mesh box the same as the box — and more than the tank holds is one line naming the key."""
+    from scipy.optimize import brentq
+
+    box = resolve_case("hydrostatic-3d", ["fill=[{volume = 0.012}]"])
+    assert box.fill[0].depth == pytest.approx(0.012 / (0.4 * 0.2), rel=1e-12)
+    r, length = 0.9, 2.0  # road-tanker: 1.8 m diameter, 2 m long
+    half = resolve_case("road-tanker", [f"fill=[{{volume = {0.5 * math.pi * r * r * length}}}]"])
+    assert half.fill[0].depth == pytest.approx(r, rel=1e-9)
+    theta = brentq(lambda t: r * r * (t - math.sin(t) * math.cos(t)) - 0.25 * math.pi * r * r, 0.0, math.pi)
+    quarter = resolve_case("road-tanker", [f"fill=[{{volume = {0.25 * math.pi * r * r * length}}}]"])
+    assert quarter.fill[0].depth == pytest.approx(r - r * math.cos(theta), rel=1e-9)
+    # delorme-prismatic: the 2D chamfered section; below its bottom chamfer's top the area is
+    # the trapezoid (w − 2c + h·c/ch)·h for a depth h (c, ch: the chamfer's width and height)
+    case = resolve_case("delorme-prismatic")
+    w, (c, ch) = case.tank.width, case.tank.chamfer_bottom
+    h = 0.5 * ch
+    layer = resolve_case("delorme-prismatic", [f"fill=[{{volume = {(w - 2 * c + h * c / ch) * h}}}]"])
+    assert layer.fill[0].depth == pytest.approx(h, rel=1e-9)
+    trimesh = pytest.importorskip("trimesh")
+    trimesh.creation.box(extents=[0.4, 0.2, 0.3]).export(tmp_path / "tank.stl")
+    mesh = resolve_case("hydrostatic-3d", ["tank.shape='mesh'", f"tank.file='{tmp_path / 'tank.stl'}'",
+                                           "fill=[{volume = 0.012}]"])
+    assert mesh.fill[0].depth == pytest.approx(box.fill[0].depth, rel=1e-6)  # STL: single-precision vertices
+    with pytest.raises(CaseError, match=r"^fill\.0\.volume: 0\.05 m³ is not less than the tank holds \(0\.024 m³\)$"):
+        resolve_case("hydrostatic-3d", ["fill=[{volume = 0.05}]"])
+    with pytest.raises(CaseError, match=r"^fill\.0"):
+        resolve_case("hydrostatic-3d", ["fill=[{volume = 0.01, depth = 0.1}]"])
