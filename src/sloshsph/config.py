@@ -106,6 +106,8 @@ class TankSection(_Section):
                       "placed with its bounding box from the origin, z up")
     scale: float = Field(1.0, gt=0, description="mesh: the factor to metres of the file's coordinates (0.001: mm)")
     height: float = Field(1.0, gt=0, description="inner height [m]")
+    head_depth: float = Field(0.0, ge=0, description="cylinder (3D): depth of each dished (semi-ellipsoidal) head "
+                                               "beyond the shell [m]; 0: flat heads (height/4: the 2:1 head)")
     chamfer_bottom: Pair = Field(
         [0.0, 0.0], description="chamfered: [horizontal, vertical] size of the cut bottom corners [m]")
     chamfer_top: Pair = Field(

@@ -266,11 +266,15 @@ class PrismaticTank(SolidTank):
 
 @dataclass
 class CylinderTank(SolidTank):
-    """A horizontal cylinder of ``diameter`` with flat heads, its axis along x at
-    y = z = diameter/2, ``length`` long (a road or rail tanker's shell)."""
+    """A horizontal cylinder of ``diameter``, its axis along x at y = z = diameter/2,
+    ``length`` long overall (a road or rail tanker's shell), with flat heads or, where
+    ``head_depth`` a > 0, semi-ellipsoidal dished heads of that depth (the 2:1 head of pressure
+    vessels has a = diameter/4): the shell then spans a ≤ x ≤ length − a and each head is the
+    half-ellipsoid (u/a)² + (ρ/r)² = 1, u the distance beyond the shell's end, ρ from the axis."""
 
     diameter: float
     length: float
+    head_depth: float = 0.0
     segments = 48  # the faces' polygon of the shell (for the ParaView surface)
 
     @property
@@ -281,37 +285,98 @@ class CylinderTank(SolidTank):
     def upper(self) -> np.ndarray:
         return np.array([self.length, self.diameter, self.diameter])
 
+    def _beyond_shell(self, x: np.ndarray) -> np.ndarray:
+        """u: how far beyond the cylindrical shell's nearer end x lies (0 along the shell)."""
+        a = self.head_depth
+        return np.maximum(np.maximum(a - x, x - (self.length - a)), 0.0)
+
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         r = 0.5 * self.diameter
-        radial = np.hypot(points[:, 1] - r, points[:, 2] - r) - r
-        dx = np.maximum(-points[:, 0], points[:, 0] - self.length)
-        inside = np.minimum(np.maximum(radial, dx), 0.0)
-        outside = np.sqrt(np.maximum(radial, 0.0) ** 2 + np.maximum(dx, 0.0) ** 2)
-        return inside + outside
+        rho = np.hypot(points[:, 1] - r, points[:, 2] - r)
+        radial = rho - r
+        if self.head_depth <= 0.0:  # flat heads: the exact distance to the capped cylinder
+            dx = np.maximum(-points[:, 0], points[:, 0] - self.length)
+            inside = np.minimum(np.maximum(radial, dx), 0.0)
+            outside = np.sqrt(np.maximum(radial, 0.0) ** 2 + np.maximum(dx, 0.0) ** 2)
+            return inside + outside
+        # dished heads: the ellipsoid's level set F = q − 1, q = sqrt((u/a)² + (ρ/r)²), over its
+        # gradient's length, the distance to first order in F (Taubin 1994) — exact along
+        # the shell, where u = 0 and it is ρ − r
+        a = self.head_depth
+        u = self._beyond_shell(points[:, 0])
+        q = np.sqrt((u / a) ** 2 + (rho / r) ** 2)
+        grad = np.sqrt((u / (a * a)) ** 2 + (rho / (r * r)) ** 2) / np.maximum(q, 1e-300)
+        head = (q - 1.0) / np.maximum(grad, 1e-300)
+        return np.where(u > 0.0, head, radial)
+
+    def _radius_at(self, x: float) -> float:
+        """The radius of the tank's circular section at x (smaller within a dished head)."""
+        r = 0.5 * self.diameter
+        if self.head_depth <= 0.0:
+            return r if 0.0 <= x <= self.length else 0.0
+        u = float(self._beyond_shell(np.array([x]))[0])
+        return r * float(np.sqrt(max(1.0 - (u / self.head_depth) ** 2, 0.0)))
 
     def floor_at(self, x: float, y: float | None = None) -> float:
         r = 0.5 * self.diameter
+        radius = self._radius_at(x)
         y = r if y is None else y
-        return float(r - np.sqrt(max(r * r - (y - r) ** 2, 0.0)))
+        return float(r - np.sqrt(max(radius * radius - (y - r) ** 2, 0.0)))
 
     def roof_at(self, x: float, y: float | None = None) -> float:
         return float(self.diameter - self.floor_at(x, y))
 
+    def slice_outline(self, y: float) -> np.ndarray:
+        """The closed outline (x, y, z) of the section at y: a rectangle with flat heads, the
+        heads' curves (16 steps each) with dished ones."""
+        if self.head_depth <= 0.0:
+            return super().slice_outline(y)
+        a, L = self.head_depth, self.length
+        theta = np.linspace(0.0, 0.5 * np.pi, 17)
+        xs = np.concatenate([a - a * np.cos(theta), L - a + a * np.sin(theta)])
+        floor = np.array([self.floor_at(x, y) for x in xs])
+        bottom = np.column_stack([xs, np.full(len(xs), y), floor])
+        top = np.column_stack([xs[::-1], np.full(len(xs), y), self.diameter - floor[::-1]])
+        outline = np.vstack([bottom, top])
+        return np.vstack([outline, outline[:1]])
+
     def volume_below(self, level: float) -> float:
-        """The tank's volume below z = ``level`` [m³]: the circular segment of height h,
-        r²·acos((r − h)/r) − (r − h)·sqrt(2rh − h²), times the length."""
-        r = 0.5 * self.diameter
-        h = float(np.clip(level, 0.0, self.diameter))
-        return float((r * r * np.arccos((r - h) / r) - (r - h) * np.sqrt(max(2 * r * h - h * h, 0.0))) * self.length)
+        """The tank's volume below z = ``level`` [m³]: along x, the circular segment of the
+        section of radius R(x) below the level, A = R²·acos((R − h)/R) − (R − h)·sqrt(2Rh − h²)
+        with h = level − (r − R), times the shell's length, plus each head's integral over
+        its depth (64-point Gauss–Legendre)."""
+        r, a = 0.5 * self.diameter, self.head_depth
+
+        def segment(radius):
+            radius = np.asarray(radius, float)
+            h = np.clip(level - (r - radius), 0.0, 2.0 * radius)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                area = radius * radius * np.arccos(np.where(radius > 0, (radius - h) / np.maximum(radius, 1e-300), 1.0)) \
+                    - (radius - h) * np.sqrt(np.maximum(2.0 * radius * h - h * h, 0.0))
+            return np.where(radius > 0, area, 0.0)
+
+        shell = float(segment(r)) * (self.length - 2.0 * a)
+        if a <= 0.0:
+            return shell
+        nodes, weights = np.polynomial.legendre.leggauss(64)
+        u = 0.5 * a * (nodes + 1.0)
+        heads = 2.0 * 0.5 * a * float(np.sum(weights * segment(r * np.sqrt(1.0 - (u / a) ** 2))))
+        return shell + heads
 
     def faces(self) -> list[np.ndarray]:
         r = 0.5 * self.diameter
         angles = np.linspace(0.0, 2 * np.pi, self.segments, endpoint=False)
-        ring = np.column_stack([r + r * np.cos(angles), r + r * np.sin(angles)])
-        ends = [np.column_stack([np.full(len(ring), x), ring]) for x in (0.0, self.length)]
-        sides = [np.array([[0.0, *a], [self.length, *a], [self.length, *b], [0.0, *b]])
-                 for a, b in zip(ring, np.roll(ring, -1, axis=0))]
-        return [ends[0][::-1], ends[1], *sides]
+        ring = np.column_stack([np.cos(angles), np.sin(angles)])
+        a = self.head_depth
+        if a > 0.0:  # stations along x: the heads' profile in 8 steps each (to 2 % of r at the poles)
+            u = a * np.sin(np.linspace(0.5 * np.pi, 0.0, 9)[:-1]) * 0.9998
+            xs = np.concatenate([(a - u), [a, self.length - a], (self.length - a + u[::-1])])
+        else:
+            xs = np.array([0.0, self.length])
+        rings = [np.column_stack([np.full(len(ring), x), r + self._radius_at(x) * ring]) for x in xs]
+        sides = [np.array([p, q, s, t]) for left, right in zip(rings[:-1], rings[1:])
+                 for p, q, s, t in zip(left, right, np.roll(right, -1, axis=0), np.roll(left, -1, axis=0))]
+        return [rings[0][::-1], rings[-1], *sides]
 
 
 class MeshTank(SolidTank):
@@ -436,13 +501,17 @@ def prismatic_tank(cfg) -> PrismaticTank:
 
 
 def cylinder_tank(cfg) -> CylinderTank:
-    """``[tank] shape = "cylinder"``: a horizontal cylinder ``width`` long (along x) of
-    diameter ``height``, flat heads."""
+    """``[tank] shape = "cylinder"``: a horizontal cylinder ``width`` long overall (along x)
+    of diameter ``height``, flat heads or, with ``head_depth`` > 0, dished (semi-ellipsoidal)
+    heads that deep."""
     if cfg.breadth is not None and abs(cfg.breadth - cfg.height) > 1e-12:
         raise GeometryError("tank.breadth: a cylinder's breadth is its diameter, tank.height; leave breadth out")
     if not cfg.roof:
         raise GeometryError("tank.roof: a cylinder is closed")
-    return CylinderTank(float(cfg.height), float(cfg.width))
+    head = float(cfg.head_depth)
+    if 2.0 * head >= cfg.width:
+        raise GeometryError(f"tank.head_depth: two heads of {head:g} m do not fit the {cfg.width:g} m long tank")
+    return CylinderTank(float(cfg.height), float(cfg.width), head)
 
 
 def box_tank(cfg) -> BoxTank:

@@ -113,12 +113,12 @@ from typing import Any
 
 import numpy as np
 
-from .config import case_to_toml, load_case_dict, parse_override, set_path, validate_case
+from .config import case_to_toml, parse_override, set_path, validate_case
 from .errors import CaseError, StudyError
 from .io import atomic_write_text
 from .setup import resolve_case
-from .sweep import (_cell, _jsonable, _label, _term_as_interrupt, _threads_by_host, _write_parquet, dask_client,
-                    expand_metrics, read_run_file, run_one, worker_slots, write_run_file)
+from .sweep import (_cell, _jsonable, _label, _term_as_interrupt, _threads_by_host, _write_parquet, as_number,
+                    dask_client, expand_metrics, load_base, read_run_file, run_one, worker_slots, write_run_file)
 
 DESIGN_KEYS = {"base", "name", "description", "parameters", "set", "minimize", "maximize", "constraints",
                "metrics", "metrics_from", "trials", "wall_time", "seed", "sampler", "population", "runner"}
@@ -243,13 +243,7 @@ def load_design(source: str | Path, overrides: list | None = None) -> Design:
     unknown = sorted(set(table) - DESIGN_KEYS)
     if unknown:
         raise StudyError(f"design.{unknown[0]}: unknown key (known: {', '.join(sorted(DESIGN_KEYS))})")
-    base = table.get("base")
-    if not isinstance(base, str) or not base:
-        raise StudyError('design.base: required, a built-in case name or a case file ("base = \\"kishev-2006\\"")')
-    base_source: str | Path = base
-    if folder is not None and (base.endswith(".toml") or (folder / base).exists()):
-        base_source = folder / base
-    base_data = load_case_dict(base_source)
+    base, base_data = load_base(table, folder, "design")
     fixed = table.get("set", {})
     if not isinstance(fixed, dict):
         raise StudyError(f"design.set: expected a table ([design.set]), got {fixed!r}")
@@ -910,7 +904,7 @@ def conclude(study, trial, row: dict, design: Design, out: Path) -> str:
     (status, error, metrics); returns the status."""
     from optuna.trial import TrialState
 
-    metrics = {c: _float(row.get("metrics", {}).get(c)) for c in design.metrics}
+    metrics = {c: as_number(row.get("metrics", {}).get(c)) for c in design.metrics}
     params = _ordered(trial.params, design)
     status, error = row.get("status", "failed"), row.get("error", "")
     values = [metrics[o] for o in design.objectives]
@@ -947,13 +941,6 @@ def _set_constraints(trial, violations: list[float]) -> None:
             trial.set_constraint(f"c{k}", value)
     else:  # Optuna 4: the sampler's constraints_func reads them
         trial.set_user_attr("constraints", violations)
-
-
-def _float(value) -> float:
-    try:
-        return math.nan if value is None or isinstance(value, bool) else float(value)
-    except (TypeError, ValueError):
-        return math.nan
 
 
 def _recover(study, design: Design, out: Path) -> int:
@@ -1012,7 +999,7 @@ def trial_rows(study, design: Design) -> list[dict]:
         status = attrs.get("status") or {"COMPLETE": "completed", "RUNNING": "running"}.get(t.state.name, "failed")
         stored = attrs.get("metrics", {})
         rows.append({"trial": t.number, "params": _ordered(t.params, design),
-                     "metrics": {c: _float(stored.get(c)) for c in design.metrics},
+                     "metrics": {c: as_number(stored.get(c)) for c in design.metrics},
                      "status": status, "error": attrs.get("error", ""), "retry_of": attrs.get("retry_of")})
     return rows
 
@@ -1140,6 +1127,11 @@ def plot_history(path: Path, design: Design, rows: list[dict]) -> Path:
     ax.set_xlabel("trial")
     ax.set_ylabel(name)
     ax.set_title(f"{design.name}: {design.directions[0]} {name}")
+    return _save(plt, fig, ax, path)
+
+
+def _save(plt, fig, ax, path: Path) -> Path:
+    """A design figure's grid and legend, written to ``path`` and closed."""
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -1176,12 +1168,7 @@ def plot_pareto(path: Path, design: Design, rows: list[dict], pareto: list[int],
     ax.set_xlabel(f"{a} ({design.directions[0]})")
     ax.set_ylabel(f"{b} ({design.directions[1]})")
     ax.set_title(f"{design.name}: Pareto front")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, ax, path)
 
 
 def plot_importances(path: Path, design: Design, study) -> Path | None:

@@ -233,6 +233,8 @@ def _volumes_as_depths(case: Case) -> Case:
 
 def check_geometry(case: Case) -> None:
     """Reject impossible geometry and an unstable fixed Δt with a message naming the key."""
+    if case.tank.head_depth and case.tank.shape != "cylinder":
+        raise CaseError(f'tank.head_depth: only a cylinder has dished heads, not a {case.tank.shape!r} tank')
     try:
         tank = build_tank(case.tank, case.case.source_dir)
     except GeometryError as err:

@@ -162,13 +162,7 @@ def load_study(source: str | Path) -> Study:
     unknown = sorted(set(table) - STUDY_KEYS)
     if unknown:
         raise StudyError(f"study.{unknown[0]}: unknown key (known: {', '.join(sorted(STUDY_KEYS))})")
-    base = table.get("base")
-    if not isinstance(base, str) or not base:
-        raise StudyError('study.base: required, a built-in case name or a case file ("base = \\"kishev-2006\\"")')
-    base_source: str | Path = base
-    if folder is not None and (base.endswith(".toml") or (folder / base).exists()):
-        base_source = folder / base
-    base_data = load_case_dict(base_source)
+    base, base_data = load_base(table, folder, "study")
 
     grid = _table(table, "grid")
     zipped = _table(table, "zip")
@@ -207,6 +201,18 @@ def load_study(source: str | Path) -> Study:
         raise StudyError(f"study.metrics_from: expected a time ≥ 0 [s], got {start!r}")
     study.metrics_from = float(start)
     return study
+
+
+def load_base(table: dict, folder: Path | None, section: str) -> tuple[str, dict]:
+    """A study's or design's ``base``: its name and the case dict it names (a built-in case,
+    or a case file relative to the study file's ``folder``)."""
+    base = table.get("base")
+    if not isinstance(base, str) or not base:
+        raise StudyError(f'{section}.base: required, a built-in case name or a case file ("base = \\"kishev-2006\\"")')
+    base_source: str | Path = base
+    if folder is not None and (base.endswith(".toml") or (folder / base).exists()):
+        base_source = folder / base
+    return base, load_case_dict(base_source)
 
 
 def _table(table: dict, key: str) -> dict:
@@ -350,7 +356,7 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
         case = resolve_case(case_data)
         if evaluate is not None:
             values = evaluate(copy.deepcopy(case_data), folder)
-            row["metrics"] = {c: _number(values.get(c, math.nan)) for c in columns}
+            row["metrics"] = {c: as_number(values.get(c, math.nan)) for c in columns}
         else:
             # a count the user gave is kept; the default share of the machine adapts to the load
             result = run(case, folder, progress=False, threads=threads if isinstance(threads, int) else None)
@@ -369,7 +375,7 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
     return row
 
 
-def _number(value) -> float:
+def as_number(value) -> float:
     """A metric value as a float (None and what is not a number: NaN)."""
     try:
         return math.nan if value is None or isinstance(value, bool) else float(value)

@@ -401,3 +401,34 @@ def test_a_fill_by_volume_is_the_layer_that_holds_it(tmp_path):
         resolve_case("hydrostatic-3d", ["fill=[{volume = 0.05}]"])
     with pytest.raises(CaseError, match=r"^fill\.0"):
         resolve_case("hydrostatic-3d", ["fill=[{volume = 0.01, depth = 0.1}]"])
+
+
+def test_a_cylinder_with_dished_heads():
+    """Semi-ellipsoidal heads of depth a: the tank's volume is the shell's πr²(L − 2a) plus two
+    half-ellipsoids (2/3)πr²a each, half of it below the axis; the signed distance is exact
+    on the axis (to the poles) and along the shell, zero on a head's surface; the wall
+    particles lie in their band outside it, every fluid particle inside, and a probe beyond
+    the shorter reach of a head is refused naming the key."""
+    from sloshsph.geometry3d import CylinderTank
+
+    r, length, a = 0.5, 3.0, 0.25
+    tank = CylinderTank(2 * r, length, a)
+    full = math.pi * r * r * (length - 2 * a) + 2 * (2.0 / 3.0) * math.pi * r * r * a
+    assert tank.volume_below(2 * r) == pytest.approx(full, rel=1e-12)
+    assert tank.volume_below(r) == pytest.approx(0.5 * full, rel=1e-12)
+    surface = [a - a * math.cos(0.7), r, r - r * math.sin(0.7)]  # on the left head, below the axis
+    pts = np.array([[0.1, r, r], [-0.1, r, r], [1.5, r, 0.2], surface])
+    assert tank.signed_distance(pts) == pytest.approx([-0.1, 0.1, -0.2, 0.0], abs=1e-12)
+    case = resolve_case("road-tanker", ["tank.head_depth=0.45", "probe=[]"])
+    engine = Engine(case)
+    s = engine.particles
+    walls, fluid = s.x[s.kind == WALL], s.x[s.kind == 0]
+    d = engine.tank.signed_distance(walls)
+    spacing = case.derived.walls.spacing
+    assert d.min() > case.derived.walls.first_offset - 0.5 * spacing - 1e-9
+    assert np.all(engine.tank.signed_distance(fluid) < 0)
+    assert fluid[:, 0].min() > 0.0 and fluid[:, 0].max() < case.tank.width
+    with pytest.raises(CaseError, match=r"^probe\.0\.position"):
+        resolve_case("road-tanker", ["tank.head_depth=0.45"])
+    with pytest.raises(CaseError, match=r"^tank\.head_depth"):
+        resolve_case("hydrostatic-3d", ["tank.head_depth=0.05"])
