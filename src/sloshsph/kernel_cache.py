@@ -10,6 +10,9 @@ them instead of compiling them itself.
 * :func:`refuse_compiling`: a context in which a kernel that Numba would compile (not found in
   memory or in its cache) raises :class:`WouldCompile` instead (Numba's event API,
   ``numba:compile``).
+* :func:`compile_lock`: held while a process compiles into the cache, so that processes that
+  start together into an empty cache (a study's workers, a test suite's) compile each kernel
+  once: the others wait, then load it.
 * :func:`compile_in_child`: compile a case's kernels into the cache in a child process
   (``python -m sloshsph.warm``), so that this process loads them — a process that has just
   compiled the parallel kernels computes differently in the last bits from one that loads
@@ -18,6 +21,7 @@ them instead of compiling them itself.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import subprocess
@@ -87,3 +91,34 @@ def compile_in_child(case_toml: str) -> str | None:
         return None
     lines = done.stderr.strip().splitlines()
     return "the compiling process failed" + (f": {lines[-1]}" if lines else f" (exit {done.returncode})")
+
+
+@contextlib.contextmanager
+def compile_lock(waiting=None):
+    """Hold the cache folder's compile lock (an exclusive ``flock`` on ``compile.lock`` there,
+    released by the system if the process dies); ``waiting()`` is called once if another
+    process holds it.  Without ``fcntl`` (Windows) or a writable folder: no lock."""
+    try:
+        import fcntl
+    except ImportError:
+        yield
+        return
+    import numba
+
+    folder = Path(numba.config.CACHE_DIR or tempfile.gettempdir())
+    try:
+        handle = open(folder / "compile.lock", "a")
+    except OSError:
+        yield
+        return
+    with handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            if waiting is not None:
+                waiting()
+            fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)

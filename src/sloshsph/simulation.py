@@ -212,14 +212,25 @@ def ready(case: Case, console=None) -> tuple[Parts, float]:
     tank with a baffle, 4 s: left-wall peak 1 450 against 1 492 Pa).  So where a kernel is not
     in the cache, a child process (``python -m sloshsph.warm``) builds the same case and
     compiles them into the cache, and this process builds its parts anew and loads them.
-    Where the child fails, or the cache does not keep them, they are compiled here."""
+    Where the child fails, or the cache does not keep them, they are compiled here.  Only one
+    process compiles into a cache at a time (:func:`~sloshsph.kernel_cache.compile_lock`): a
+    study's workers started together into an empty cache compile once, and the rest load."""
     start = time.perf_counter()
     parts = _loaded_parts(case)
     if parts is None:
-        if console is not None:
-            console.print("compiling the kernels (not in the cache yet; later runs load them) …", highlight=False)
-        failure = kernel_cache.compile_in_child(case_to_toml(case))
-        parts = _loaded_parts(case)
+        def waiting():
+            if console is not None:
+                console.print("waiting for another run compiling into the kernel cache …", highlight=False)
+
+        failure = None
+        with kernel_cache.compile_lock(waiting):  # runs started together compile once
+            parts = _loaded_parts(case)  # what the other run compiled, if it was these
+            if parts is None:
+                if console is not None:
+                    console.print("compiling the kernels (not in the cache yet; later runs load them) …",
+                                  highlight=False)
+                failure = kernel_cache.compile_in_child(case_to_toml(case))
+                parts = _loaded_parts(case)
         if parts is None:
             if console is not None:
                 from rich.markup import escape

@@ -12,7 +12,7 @@ import pytest
 
 from sloshsph.boundaries import BOUNDARIES
 from sloshsph.config import builtin_case_names
-from sloshsph.setup import resolve_case
+from sloshsph.setup import estimate, resolve_case
 from sloshsph.integrators import INTEGRATORS
 from sloshsph.io import read_probes_csv, read_snapshots
 from sloshsph.kernels import KERNELS
@@ -24,8 +24,9 @@ TIMING = {"threads", "thread_steps", "wall_seconds", "compile_seconds", "particl
 @pytest.mark.parametrize("name", builtin_case_names())
 def test_builtin_case_runs_a_few_steps(name, tmp_path):
     case = resolve_case(name)
-    case = resolve_case(name, [f"time.output_interval={case.time.end / 1000}",
-                               f"time.end={case.time.end / 500}"])
+    # a five-hundredth of the run, at most a dozen steps (spheric-10-3d: 300 000 particles)
+    end = case.time.end * min(1 / 500, 12 / max(estimate(case, 2).steps, 1))
+    case = resolve_case(name, [f"time.output_interval={end / 2}", f"time.end={end}"])
     result = run(case, tmp_path, progress=False)
     assert result.summary["steps"] > 0 and result.summary["status"] == "completed"
     for file in ["config.toml", "probes.csv", "summary.json", "snapshots.h5", "particles.png"]:

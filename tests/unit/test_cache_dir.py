@@ -83,11 +83,45 @@ def test_ready_compiles_missing_kernels_elsewhere_then_loads_them(monkeypatch):
 
     ready, engines, text = _fake_parts_run(monkeypatch, child)
     assert "compiling the kernels (not in the cache yet" in text and "itself" not in text, text
-    # warmed twice: the first attempt stopped at the missing kernel, the second on a fresh state
-    assert len(engines) == 2 and ready.engine is engines[1] and engines[0] is not engines[1]
+    # warmed three times: the first attempt stopped at the missing kernel, so did the second
+    # (once the compile lock was held: no other process had compiled it), the third, after
+    # the child, on a fresh state
+    assert len(engines) == 3 and ready.engine is engines[2] and len({id(e) for e in engines}) == 3
 
 
 def test_ready_compiles_here_and_says_so_when_the_child_fails(monkeypatch):
     ready, engines, text = _fake_parts_run(monkeypatch, lambda kernel: "the compiling process failed: boom")
     assert "this run compiles the kernels itself (the compiling process failed: boom)" in text, text
-    assert len(engines) == 3 and ready.engine is engines[2]
+    assert len(engines) == 4 and ready.engine is engines[3]
+
+
+def test_one_process_at_a_time_compiles_into_the_cache(tmp_path):
+    """compile_lock: while another process holds the cache's lock, a second one is told it waits
+    and enters only once the first lets go (a study's workers into an empty cache compile once)."""
+    import subprocess
+    import sys
+    import time
+
+    import numba
+
+    from sloshsph.kernel_cache import compile_lock
+
+    holder = subprocess.Popen([sys.executable, "-c", (
+        "import fcntl, sys, time\n"
+        f"f = open({str(tmp_path / 'compile.lock')!r}, 'a'); fcntl.flock(f, fcntl.LOCK_EX)\n"
+        "print('held', flush=True); time.sleep(1.5)\n")], stdout=subprocess.PIPE, text=True)
+    assert holder.stdout.readline().strip() == "held"
+    told = []
+    previous = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = str(tmp_path)
+    try:
+        start = time.perf_counter()
+        with compile_lock(lambda: told.append(True)):
+            waited = time.perf_counter() - start
+    finally:
+        numba.config.CACHE_DIR = previous
+    holder.wait(timeout=30)
+    assert told == [True] and waited > 0.5
+    with compile_lock(lambda: told.append(False)):  # free now: no waiting
+        pass
+    assert told == [True]

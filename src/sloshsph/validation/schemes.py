@@ -123,8 +123,9 @@ def _spheric10(ctx, overrides, dx):
 CASES = [  # name, measure, runner, quick dx, full dx
     ("still tank", "noise σ/ρgH [%]", _still, [0.02], [0.02, 0.01]),
     ("Koshizuka & Oka", "front RMS error, T ≤ 2.5 [%]", _koshizuka, [0.146 / 20], [0.146 / 20, 0.146 / 40]),
-    ("Buchner", "arrival − exp. [t·sqrt(g/H)]", _buchner, [0.01], [0.01, 0.005]),
-    ("Lobovsky sensor 2", "impulse / median's", _lobovsky, [0.01], [0.01, 0.005]),
+    # --quick (CI) leaves out the impact cases: each scheme still runs three cases there
+    ("Buchner", "arrival − exp. [t·sqrt(g/H)]", _buchner, [], [0.01, 0.005]),
+    ("Lobovsky sensor 2", "impulse / median's", _lobovsky, [], [0.01, 0.005]),
     ("linear sloshing", "mode-1 period error [%]", _mode1, [0.02], [0.02, 0.01]),
     # one resolution: at 4 mm the four schemes take ~70 min on the project's 2-core machine
     ("SPHERIC 10", "first impact z", _spheric10, [], [0.008]),
@@ -152,7 +153,7 @@ def schemes(ctx) -> Outcome:
             lines.append(f"| {name} | {measure} | {dx * 1000:.3g} | " + " | ".join(cells) + " |")
     return Outcome("schemes", "WCSPH corrections side by side: each scheme on each benchmark",
                    "each case's own reference (see its section)", "two resolutions per case (SPHERIC 10: one; "
-                   "--quick: one, no SPHERIC 10)", checks, table="\n".join(lines),
+                   "--quick: one, no Buchner, Lobovsky, SPHERIC 10)", checks, table="\n".join(lines),
                    notes=["Cells: the case's measure (run wall time; leaked particles if any).",
                           "The default is changed only to a scheme that wins on this table.",
                           SCHEMES_FINDINGS])
