@@ -304,7 +304,7 @@ def test_the_prismatic_and_cylinder_tanks_distances_and_walls():
     # the chamfer's normal points in, at 45° between up and +y... for a 0.1 × 0.05 cut: along (0.05, 0.1)
     n = prism.inward_normal([0.3, 0.05, 0.025])
     assert n == pytest.approx(np.array([0.0, 0.05, 0.1]) / np.hypot(0.05, 0.1), abs=1e-6)
-    cyl = cylinder_tank(SimpleNamespace(breadth=None, height=0.3, width=0.8, roof=True))
+    cyl = cylinder_tank(SimpleNamespace(breadth=None, height=0.3, width=0.8, roof=True, head_depth=0.0))
     pts = np.array([[0.4, 0.15, 0.15], [0.4, 0.15, 0.0], [0.4, 0.15, -0.05], [-0.1, 0.15, 0.15]])
     assert cyl.signed_distance(pts) == pytest.approx([-0.15, 0.0, 0.05, 0.1], abs=1e-12)
     assert cyl.floor_at(0.4, 0.15) == 0.0 and cyl.inward_normal([0.4, 0.0, 0.15]) == pytest.approx([0, 1, 0], abs=1e-6)
