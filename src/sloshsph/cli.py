@@ -370,7 +370,7 @@ def _print_design(spec, outcome) -> None:
     if shown:
         out_console.print(table)
     counts = ", ".join(f"{outcome.count(s)} {s}" for s in ("completed", "infeasible", "failed", "refused",
-                                                          "interrupted") if outcome.count(s))
+                                                          "duplicate", "interrupted") if outcome.count(s))
     before = f", {outcome.done_before} before" if outcome.done_before else ""
     where = outcome.out
     files = [f"trials: {where / 'trials.csv'}"]

@@ -46,6 +46,9 @@ Every trial ends as one of:
 * ``refused`` — its case was refused by the case checks (e.g. a baffle outside the tank, an
   unknown shape) or it violates a constraint on parameters: recorded with the error, not run,
   and not counted in the budget (at most ``max(100, 10 × trials)`` refusals in a call);
+* ``duplicate`` — its parameters are a finished trial's (NSGA-II's children repeat their
+  parents at times): told that trial's result, not run, not counted in the budget (its
+  ``error`` names the twin; counted with the refused ones against their bound);
 * ``interrupted`` — stopped by Ctrl-C / SIGTERM or a killed command; its parameters are
   enqueued once again, so ``--resume`` runs them first.
 
@@ -767,8 +770,8 @@ class _Search:
             self.note = self.note or "the wall time is spent"
             return False
         if self.refused >= self.most_refused:
-            self.note = (f"{self.refused} trials were refused by the case checks or the constraints; "
-                         "the search space leaves (almost) no valid case")
+            self.note = (f"{self.refused} trials were refused by the case checks or the constraints, or "
+                         "repeated finished ones; the search space leaves (almost) no new valid case")
             return False
         return True
 
@@ -805,9 +808,20 @@ class _Search:
             executor.cancel()
 
     def _ask(self):
-        """A new trial and its case, or (None, None) where it is refused before it runs."""
+        """A new trial and its case, or (None, None) where it is refused before it runs or
+        repeats a finished trial's parameters."""
         trial = self.study.ask(self.design.distributions())
         params = _ordered(trial.params, self.design)
+        twin = _finished_twin(self.study, self.design, params)
+        if twin is not None:  # NSGA-II's children repeat their parents at times: no second run
+            with _deferred_interrupts():
+                row = {"run": trial_name(trial.number), "params": params, "status": "duplicate",
+                       "error": f"the parameters of trial {twin.number}: its result, not run again",
+                       "metrics": twin.user_attrs.get("metrics", {})}
+                conclude(self.study, trial, row, self.design, self.out)
+                self.refused += 1
+                self._recorded("duplicate", 0)
+            return None, None
         violated = [c for c in self.design.constraints if c.on_parameters and c.violation(params, {}) > 0]
         reason = "violates " + "; ".join(c.text for c in violated) if violated else ""
         data = self.design.case_data(params)
@@ -890,6 +904,17 @@ class _OnDask:
             self.client.cancel(self.futures)
 
 
+def _finished_twin(study, design: Design, params: dict):
+    """The first completed or infeasible trial with exactly these parameters, or None."""
+    from optuna.trial import TrialState
+
+    for frozen in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)):
+        if frozen.user_attrs.get("status") in ("completed", "infeasible") and \
+                _ordered(frozen.params, design) == params:
+            return frozen
+    return None
+
+
 def _ordered(params: dict, design: Design) -> dict:
     return {key: params[key] for key in design.keys if key in params}
 
@@ -908,7 +933,7 @@ def conclude(study, trial, row: dict, design: Design, out: Path) -> str:
     params = _ordered(trial.params, design)
     status, error = row.get("status", "failed"), row.get("error", "")
     values = [metrics[o] for o in design.objectives]
-    if status == "completed":
+    if status in ("completed", "duplicate"):
         bad = [o for o, v in zip(design.objectives, values) if not math.isfinite(v)]
         violations = [c.violation(params, metrics) for c in design.constraints]
         unknown = [c.text for c, v in zip(design.constraints, violations) if not math.isfinite(v)]
@@ -926,7 +951,7 @@ def conclude(study, trial, row: dict, design: Design, out: Path) -> str:
     trial.set_user_attr("metrics", _jsonable(metrics))
     if row.get("task_seconds") is not None:
         trial.set_user_attr("task_seconds", row["task_seconds"])
-    if status in ("completed", "infeasible"):
+    if status in ("completed", "infeasible", "duplicate"):
         study.tell(trial, values)
     else:
         study.tell(trial, state=TrialState.FAIL)
@@ -1217,7 +1242,7 @@ def write_design_report(out: Path, design: Design, rows: list[dict], best, paret
 
     esc = html.escape
     counts = {s: sum(1 for r in rows if r["status"] == s)
-              for s in ("completed", "infeasible", "failed", "refused", "interrupted")}
+              for s in ("completed", "infeasible", "failed", "refused", "duplicate", "interrupted")}
     summary = [("base case", design.base), ("sampler", f"{design.sampler}, seed {design.seed}"),
                ("objectives", ", ".join(f"{d} {o}" for o, d in zip(design.objectives, design.directions))),
                ("constraints", "; ".join(c.text for c in design.constraints) or "—"),

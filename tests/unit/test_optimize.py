@@ -397,3 +397,27 @@ def test_a_search_space_without_a_valid_case_stops(tmp_path):
     assert outcome.count("refused") == 100 and "no valid case" in outcome.note
     assert not (tmp_path / "out" / "best.toml").exists()
     assert len(read_trials(tmp_path / "out" / "trials.csv")) == 100
+
+
+def test_a_trial_that_repeats_a_finished_ones_parameters_takes_its_result(tmp_path):
+    """NSGA-II's children (and any sampler on a small discrete space) repeat parameters a
+    finished trial had: such a trial is told that trial's result, recorded as "duplicate" with
+    its twin's number, not run again and not counted in the budget."""
+    path = tmp_path / "dup.toml"
+    path.write_text('[design]\nbase = "kishev-2006"\nrunner = "tests.examples.toy_objective:quadratic"\n'
+                    'minimize = ["f"]\ntrials = 4\nsampler = "random"\n[design.parameters]\n'
+                    '"motion.period" = [1.2, 1.6]\n"fill.0.depth" = [0.1, 0.15]\n'
+                    '[design.set]\n"output.snapshots" = false\n', encoding="utf-8")
+    run_design(load_design(path), tmp_path / "out", serial=True, progress=False)
+    rows = read_trials(tmp_path / "out" / "trials.csv")
+    done = [r for r in rows if r["status"] == "completed"]
+    copies = [r for r in rows if r["status"] == "duplicate"]
+    assert len(done) == 4 and copies, rows  # four distinct points, the random sampler repeats some
+    assert len({(r["motion.period"], r["fill.0.depth"]) for r in done}) == 4
+    ran = sorted((tmp_path / "out" / "runs").glob("*/toy.json"))
+    assert len(ran) == len(done)  # the copies did not run
+    for copy in copies:
+        twin = int(copy["error"].split("trial ")[1].split(":")[0])
+        original = next(r for r in rows if int(r["trial"]) == twin)
+        assert (copy["motion.period"], copy["fill.0.depth"], copy["f"]) == \
+            (original["motion.period"], original["fill.0.depth"], original["f"])
