@@ -108,7 +108,6 @@ import re
 import signal
 import sys
 import time
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -121,7 +120,7 @@ from .errors import CaseError, StudyError
 from .io import atomic_write_text
 from .setup import resolve_case
 from .sweep import (_cell, _jsonable, _label, _term_as_interrupt, _threads_by_host, _write_parquet, as_number,
-                    dask_client, expand_metrics, load_base, read_run_file, run_one, worker_slots, write_run_file)
+                    dask_client, expand_metrics, load_base, read_table_file, read_run_file, run_one, worker_slots, write_run_file)
 
 DESIGN_KEYS = {"base", "name", "description", "parameters", "set", "minimize", "maximize", "constraints",
                "metrics", "metrics_from", "trials", "wall_time", "seed", "sampler", "population", "runner"}
@@ -304,28 +303,7 @@ def load_design(source: str | Path, overrides: list | None = None) -> Design:
 
 def _read_design(source) -> tuple[dict, Path | None, str]:
     """The [design] table, the file's folder (None: built-in) and the default name."""
-    path = Path(source)
-    if path.suffix == ".toml" or path.exists():
-        if not path.is_file():
-            raise StudyError(f"design: file {str(source)!r} not found")
-        text, folder, name = path.read_text(encoding="utf-8"), path.resolve().parent, path.stem
-    else:
-        candidate = resources.files("sloshsph") / "designs" / f"{source}.toml"
-        if not candidate.is_file():
-            raise StudyError(f"design: {str(source)!r} is neither a TOML file nor a built-in design "
-                             f"({', '.join(builtin_design_names())})")
-        text, folder, name = candidate.read_text(encoding="utf-8"), None, str(source)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise StudyError(f"design: {source} is not valid TOML: {err}") from None
-    table = data.get("design")
-    if not isinstance(table, dict):
-        raise StudyError("design: the file has no [design] table")
-    extra = sorted(set(data) - {"design"})
-    if extra:
-        raise StudyError(f"{extra[0]}: unknown key (a design file has only the [design] table)")
-    return table, folder, name
+    return read_table_file(source, "design", "designs")
 
 
 def _parameters(table) -> list[Parameter]:
@@ -771,7 +749,7 @@ class _Search:
             return False
         if self.refused >= self.most_refused:
             self.note = (f"{self.refused} trials were refused by the case checks or the constraints, or "
-                         "repeated finished ones; the search space leaves (almost) no new valid case")
+                         "repeated finished ones; the search space leaves (almost) no valid case not run yet")
             return False
         return True
 

@@ -135,30 +135,39 @@ def builtin_study_names() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
-def load_study(source: str | Path) -> Study:
-    """Read and check a study (built-in name or TOML path); every run's case is resolved here,
-    so a bad key fails before anything runs."""
+def read_table_file(source: str | Path, section: str, builtins: str) -> tuple[dict, Path | None, str]:
+    """The ``[section]`` table of a study or design file (a TOML path, or a built-in one's name
+    in the package folder ``builtins``), the file's folder (None: built-in) and its name."""
     path = Path(source)
     if path.suffix == ".toml" or path.exists():
         if not path.is_file():
-            raise StudyError(f"study: file {str(source)!r} not found")
-        text, folder = path.read_text(encoding="utf-8"), path.resolve().parent
+            raise StudyError(f"{section}: file {str(source)!r} not found")
+        text, folder, name = path.read_text(encoding="utf-8"), path.resolve().parent, path.stem
     else:
-        candidate = resources.files("sloshsph") / "studies" / f"{source}.toml"
+        candidate = resources.files("sloshsph") / builtins / f"{source}.toml"
         if not candidate.is_file():
-            raise StudyError(f"study: {str(source)!r} is neither a TOML file nor a built-in study "
-                             f"({', '.join(builtin_study_names())})")
-        text, folder = candidate.read_text(encoding="utf-8"), None
+            known = sorted(p.name[:-5] for p in (resources.files("sloshsph") / builtins).iterdir()
+                           if p.name.endswith(".toml"))
+            raise StudyError(f"{section}: {str(source)!r} is neither a TOML file nor a built-in {section} "
+                             f"({', '.join(known)})")
+        text, folder, name = candidate.read_text(encoding="utf-8"), None, str(source)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise StudyError(f"study: {source} is not valid TOML: {err}") from None
-    table = data.get("study")
+        raise StudyError(f"{section}: {source} is not valid TOML: {err}") from None
+    table = data.get(section)
     if not isinstance(table, dict):
-        raise StudyError("study: the file has no [study] table")
-    extra = sorted(set(data) - {"study"})
+        raise StudyError(f"{section}: the file has no [{section}] table")
+    extra = sorted(set(data) - {section})
     if extra:
-        raise StudyError(f"{extra[0]}: unknown key (a study file has only the [study] table)")
+        raise StudyError(f"{extra[0]}: unknown key (a {section} file has only the [{section}] table)")
+    return table, folder, name
+
+
+def load_study(source: str | Path) -> Study:
+    """Read and check a study (built-in name or TOML path); every run's case is resolved here,
+    so a bad key fails before anything runs."""
+    table, folder, file_name = read_table_file(source, "study", "studies")
     unknown = sorted(set(table) - STUDY_KEYS)
     if unknown:
         raise StudyError(f"study.{unknown[0]}: unknown key (known: {', '.join(sorted(STUDY_KEYS))})")
@@ -183,7 +192,7 @@ def load_study(source: str | Path) -> Study:
         listed = ", ".join(f"{k}: {n}" for k, n in lengths.items())
         raise StudyError(f"study.zip: the lists must have equal lengths ({listed})")
 
-    name = table.get("name") or (path.stem if folder is not None else str(source))
+    name = table.get("name") or file_name
     study = Study(name=str(name), description=str(table.get("description", "")), base=base,
                   base_data=base_data, grid=grid, zipped=zipped, fixed=fixed, metrics=[])
     study.runs = _expand(study)

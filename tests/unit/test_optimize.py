@@ -285,7 +285,8 @@ def test_two_objectives_give_a_pareto_set(tmp_path):
     for j in set(points) - set(front):  # every other trial dominated by a Pareto one
         assert any(dominates(points[i], points[j]) for i in front)
     study = open_study(design, tmp_path / "out")
-    assert sorted(t.number for t in study.best_trials) == front
+    # Optuna's own front, less the duplicates (told their twins' values: the same points)
+    assert sorted(t.number for t in study.best_trials if t.user_attrs["status"] != "duplicate") == front
     assert outcome.best["trial"] in front
     # the chosen design is a compromise: between the two bowls' centres
     assert 1.1 < outcome.best["params"]["motion.period"] < 1.7
