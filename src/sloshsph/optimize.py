@@ -100,7 +100,6 @@ import csv
 import html
 import importlib
 import importlib.util
-import io
 import json
 import math
 import os
@@ -119,8 +118,8 @@ from .config import case_to_toml, parse_override, set_path, validate_case
 from .errors import CaseError, StudyError
 from .io import atomic_write_text
 from .setup import resolve_case
-from .sweep import (_cell, _jsonable, _label, _term_as_interrupt, _threads_by_host, _write_parquet, as_number,
-                    dask_client, expand_metrics, load_base, read_table_file, read_run_file, run_one, worker_slots, write_run_file)
+from .sweep import (_jsonable, _label, _term_as_interrupt, _threads_by_host, as_number, dask_client, expand_metrics,
+                    load_base, read_run_file, read_table_file, run_one, worker_slots, write_run_file, write_table)
 
 DESIGN_KEYS = {"base", "name", "description", "parameters", "set", "minimize", "maximize", "constraints",
                "metrics", "metrics_from", "trials", "wall_time", "seed", "sampler", "population", "runner"}
@@ -1017,15 +1016,7 @@ def write_trials(design: Design, rows: list[dict], out: Path) -> Path:
     records = [[row["trial"], *(row["params"].get(k, "") for k in design.keys),
                 *(row["metrics"].get(c, math.nan) for c in design.metrics), row["status"], row["error"]]
                for row in rows]
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(header)
-    for record in records:
-        writer.writerow([_cell(v) for v in record])
-    path = out / "trials.csv"
-    atomic_write_text(path, buffer.getvalue())
-    _write_parquet(out / "trials.parquet", header, records)
-    return path
+    return write_table(out, "trials", header, records)
 
 
 def read_trials(path: Path) -> list[dict[str, str]]:

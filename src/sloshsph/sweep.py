@@ -465,14 +465,20 @@ def write_results(study: Study, rows: dict[str, dict], out: Path) -> Path:
         records.append([run.name, *(run.params[k] for k in study.keys),
                         *(metrics.get(c, math.nan) for c in study.metrics),
                         row.get("status", ""), row.get("error", "")])
+    return write_table(out, "results", header, records)
+
+
+def write_table(out: Path, stem: str, header: list[str], records: list[list]) -> Path:
+    """``OUT/<stem>.csv`` (written to a temporary file and renamed) and, with pyarrow,
+    ``<stem>.parquet``: a study's results or a design's trials."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(header)
     for rec in records:
         writer.writerow([_cell(v) for v in rec])
-    path = out / "results.csv"
+    path = out / f"{stem}.csv"
     atomic_write_text(path, buffer.getvalue())
-    _write_parquet(out / "results.parquet", header, records)
+    _write_parquet(out / f"{stem}.parquet", header, records)
     return path
 
 
