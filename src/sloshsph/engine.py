@@ -410,11 +410,12 @@ class Engine:
             return False
         k = self.kin
         check = self._grid_check
+        angles = np.array([k.theta]) if k.angles is None else k.angles
         if check is not None and not self.case.sph.variable_h:
-            # every corner of the box moved by at most |Δd| + |Δθ|·arm since the last full check,
-            # which left a room of ``room`` on every side: no box to build while that holds
-            x0, y0, theta0, room, arm = check
-            if math.hypot(k.d[0] - x0, k.d[1] - y0) + abs(k.theta - theta0) * arm < room:
+            # every corner of the box moved by at most |Δd| + Σ|Δangle|·arm since the last full
+            # check, which left a room of ``room`` on every side: no box to build while that holds
+            d0, angles0, room, arm = check
+            if float(np.linalg.norm(k.d - d0)) + float(np.sum(np.abs(angles - angles0))) * arm < room:
                 return False
         lower, upper = self._tank_box(k, self.support_radius())
         if not self.tank.roof:
@@ -423,8 +424,8 @@ class Engine:
         if rebuilt:
             self.grid = self._make_grid(radius=self.grid.size * self.grid.reach)
         room = float(min(np.min(lower - self.grid.lower), np.min(self.grid.upper - upper)))
-        arm = float(np.max(np.hypot(*(np.array([lower, upper]) - self.pivot - k.d).T))) * 2.0
-        self._grid_check = (float(k.d[0]), float(k.d[1]), float(k.theta), room, arm)
+        arm = float(np.max(np.linalg.norm(np.array([lower, upper]) - self.pivot - k.d, axis=1))) * 2.0
+        self._grid_check = (k.d.copy(), angles.copy(), room, arm)
         return rebuilt
 
     def rebuild_neighbours(self, follow=()) -> None:

@@ -315,14 +315,14 @@ def check_openings(case: Case, index: int, baffle) -> None:
 
 def check_geometry_3d(case: Case, tank) -> None:
     """:func:`check_geometry` of a 3D tank: the size, the plate baffles and obstacles, the fill
-    blocks, the probes, and what 3D does not have yet (a sliding lid, a coupled structure,
-    shifting, the renormalised corrections) refused by name."""
+    blocks, the probes, and what 3D does not have yet (a sliding lid, shifting, the
+    renormalised corrections) refused by name."""
     size = tank.upper - tank.lower
     dx = case.particles.dx
     if dx >= float(np.min(size)):
         raise CaseError(f"particles.dx: {dx} m is not smaller than the tank ({size[0]:g} × {size[1]:g} × "
                         f"{size[2]:g} m)")
-    if not case.fill:
+    if not case.fill and case.motion.type != "structure":  # an empty tank on a structure: the structure alone
         raise CaseError("fill: the case has no fluid; add a [[fill]] block")
     for index, baffle in enumerate(case.baffle):
         try:
@@ -344,8 +344,6 @@ def check_geometry_3d(case: Case, tank) -> None:
                             f"0..{size[2]:g} m)")
     if case.tank.lid_velocity:
         raise CaseError("tank.lid_velocity: a sliding lid is 2D only")
-    if case.motion.type == "structure":
-        raise CaseError('motion.type: "structure" (a coupled structure) is 2D only for now')
     if case.sph.shifting.type != "none":
         raise CaseError("sph.shifting.type: particle shifting is 2D only for now")
     if case.sph.density_diffusion.type == "antuono":

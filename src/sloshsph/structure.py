@@ -2,9 +2,16 @@
 drive (``[motion] type = "structure"``), for tuned liquid dampers, anti-roll tanks and tanks on
 suspensions.
 
-The structure has up to three degrees of freedom, q = (x, y, θ): sway x and heave y of the
-tank-frame origin [m], roll θ about the pivot ``motion.pivot`` [rad, counter-clockwise
-positive, as every motion of :mod:`sloshsph.motion`].  Each DOF that the case gives
+In 2D the structure has up to three degrees of freedom, q = (x, y, θ): sway x and heave y of
+the tank-frame origin [m], roll θ about the pivot ``motion.pivot`` [rad, counter-clockwise
+positive, as every motion of :mod:`sloshsph.motion`].  In 3D it has up to six, named as the
+prescribed ``six_dof`` motion names them (z up): q = (x, y, z, φ, θ, ψ), surge x, sway y and
+heave z [m], and roll φ about x, pitch θ about y and yaw ψ about z through the pivot [rad,
+right-handed: a positive pitch lowers the +x end] — any translations with at most one of the
+rotations, whose axis then stays fixed (its equation is the 2D roll's about that axis; with two
+rotations the moments about the laboratory's axes would no longer drive the Euler angles one
+by one).  Moving masses and ``width`` are 2D only: a 3D tank's loads are its own, in N and
+N·m.  Each DOF that the case gives
 (``[motion.structure.sway]``, ``.heave``, ``.roll``) obeys a one-degree-of-freedom equation
 with the liquid's load as the coupling (the structure's own mass is lumped at the pivot: the
 DOFs are coupled through the liquid and, for roll, through the moving masses)::
@@ -20,15 +27,19 @@ DOFs are coupled through the liquid and, for roll, through the moving masses)::
     L(t)    external force or moment law (``load``)
     Q       the liquid's force Fx, Fy or moment Mz about the pivot (where it is now) on the tank
             and every baffle fixed to it, per metre of depth in 2D (the pair terms' reaction,
-            as ``forces.csv``), times the tank's depth W (``structure.width``) [m]
-    G       sway: 0.
+            as ``forces.csv``), times the tank's depth W (``structure.width``) [m]; in 3D the
+            force component along the DOF or the moment about its axis, W = 1
+    G       sway (3D: surge, sway): 0.
             heave: the liquid's weight m_liquid·g (the springs carry the structure and the
-            liquid at rest: y is measured from that static equilibrium).
+            liquid at rest: y, 3D z, is measured from that static equilibrium).
             roll: g·S_G·sin θ − Σ_k m_k·g·ξ_k·cos θ − 2·Σ_k m_k·ξ_k·ξ_k'·θ'
             with S_G the static moment of the structure's own weight about the pivot [kg·m]
             (``static_moment``; negative when its centre of gravity is below the pivot: a
             pendulum, restoring; positive above it: an inverted pendulum), and the moving
             masses m_k sliding on a rail along the tank's x axis through the pivot at ξ_k(t).
+            3D roll and pitch: g·S_G·sin θ (the weight M·g at the height S_G/M above the pivot
+            turned by θ about a horizontal axis has the moment M·g·(S_G/M)·sin θ about it, of
+            the rotation's sign); yaw: 0 (no static moment about the vertical).
 
 The roll equation with one moving mass is the analytical model of SPHERIC benchmark 9
 (Souto-Iglesias & Botia-Vera; Bulian, Souto-Iglesias, Delorme & Botia-Vera 2010, J. Hydraulic
@@ -63,9 +74,9 @@ from .motion import MOTIONS, Motion, ramped_sine, read_table
 from .options import Section
 from .state import FLUID
 
-DOFS = ("sway", "heave", "roll")
+DOFS = ("sway", "heave", "roll")  # 2D: q = (x, y, θ)
+DOFS_3D = ("surge", "sway", "heave", "roll", "pitch", "yaw")  # 3D: q = (x, y, z, φ, θ, ψ)
 ZERO = (0.0, 0.0, 0.0)
-ROLL = 2
 
 
 # --------------------------------------------------------------------------------------------
@@ -119,11 +130,17 @@ class MovingMassOptions(Section):
 class StructureOptions(Section):
     """[motion.structure]: the structure the tank sits on (:mod:`sloshsph.structure`)."""
 
-    width: float = Field(1.0, gt=0, description="the tank's depth normal to the plane [m]: the 2D loads per "
+    width: float = Field(1.0, gt=0, description="2D: the tank's depth normal to the plane [m]: the 2D loads per "
                          "metre are multiplied by it")
-    sway: Union[DofOptions, None] = Field(None, description="the sway DOF x (absent: held at 0)")
-    heave: Union[DofOptions, None] = Field(None, description="the heave DOF y (absent: held at 0)")
-    roll: Union[DofOptions, None] = Field(None, description="the roll DOF θ about motion.pivot (absent: held at 0)")
+    surge: Union[DofOptions, None] = Field(None, description="3D: the surge DOF x (absent: held at 0)")
+    sway: Union[DofOptions, None] = Field(None, description="the sway DOF x (3D: y) (absent: held at 0)")
+    heave: Union[DofOptions, None] = Field(None, description="the heave DOF y (3D: z) (absent: held at 0)")
+    roll: Union[DofOptions, None] = Field(None, description="the roll DOF θ about motion.pivot (3D: about x) "
+                                          "(absent: held at 0)")
+    pitch: Union[DofOptions, None] = Field(None, description="3D: the pitch DOF about y through motion.pivot "
+                                           "(absent: held at 0)")
+    yaw: Union[DofOptions, None] = Field(None, description="3D: the yaw DOF about z through motion.pivot "
+                                         "(absent: held at 0)")
     moving_mass: list[MovingMassOptions] = Field(default_factory=list, description="masses on a rail (roll)")
 
 
@@ -170,20 +187,25 @@ class Law:
 class Dof:
     """One DOF's constants (SI: angles in rad) and laws."""
 
-    def __init__(self, axis: int, cfg: DofOptions, source_dir: str, key: str):
+    def __init__(self, axis: int, cfg: DofOptions, source_dir: str, key: str, rotational: bool):
         self.axis = axis
-        scale = math.radians(1.0) if axis == ROLL else 1.0
-        if axis == ROLL:
+        self.rotational = rotational
+        name = key.rsplit(".", 1)[-1]
+        scale = math.radians(1.0) if rotational else 1.0
+        if rotational:
             if cfg.mass:
-                raise CaseError(f"{key}.mass: roll has an inertia (kg·m²), not a mass; use {key}.inertia")
+                raise CaseError(f"{key}.mass: {name} has an inertia (kg·m²), not a mass; use {key}.inertia")
             if cfg.inertia <= 0.0:
-                raise CaseError(f"{key}.inertia: the roll DOF needs a moment of inertia > 0 [kg·m²]")
+                raise CaseError(f"{key}.inertia: the {name} DOF needs a moment of inertia > 0 [kg·m²]")
+            if name == "yaw" and cfg.static_moment:
+                raise CaseError(f"{key}.static_moment: the weight has no moment about the vertical axis; "
+                                "yaw has none")
             self.mass = cfg.inertia
         else:
             if cfg.inertia:
                 raise CaseError(f"{key}.inertia: sway and heave have a mass (kg); use {key}.mass")
             if cfg.static_moment:
-                raise CaseError(f"{key}.static_moment: only the roll DOF has a static moment")
+                raise CaseError(f"{key}.static_moment: only a rotation (roll, pitch) has a static moment")
             if cfg.mass <= 0.0:
                 raise CaseError(f"{key}.mass: the DOF needs a mass > 0 [kg]")
             self.mass = cfg.mass
@@ -210,29 +232,48 @@ class Dof:
 
     def natural_frequency(self, g: float) -> float:
         """The DOF's own (empty) natural frequency [rad/s], stiffness and gravity moment."""
-        k = self.k + (max(-self.s_g, 0.0) * g if self.axis == ROLL else 0.0)
+        k = self.k + (max(-self.s_g, 0.0) * g if self.rotational else 0.0)
         return math.sqrt(k / self.mass)
 
 
 class Structure(Motion):
-    """The coupled motion (module docstring): its state ``q``, ``qd`` (3,) and the last
-    ``qdd``, updated in place by the integrator (``dofs`` of the engine) and by
+    """The coupled motion (module docstring): its state ``q``, ``qd`` (3,; 3D: 6,) and the
+    last ``qdd``, updated in place by the integrator (``dofs`` of the engine) and by
     :meth:`respond`."""
 
     known_in_advance = False
     coupled = True
 
-    def __init__(self, cfg: StructureOptions, source_dir: str, g: float):
+    def __init__(self, cfg: StructureOptions, source_dir: str, g: float, dim: int = 2):
+        self.dim = dim
         self.width = cfg.width
         self.g = g
+        names = DOFS if dim == 2 else DOFS_3D
+        self.vertical = 1 if dim == 2 else 2  # the heave DOF's index: the one that carries the weight
+        first_rotation = 2 if dim == 2 else 3
+        if dim == 2:
+            for name in ("surge", "pitch", "yaw"):
+                if getattr(cfg, name) is not None:
+                    raise CaseError(f"motion.structure.{name}: a 2D structure has sway (x), heave (y) and roll; "
+                                    f"{name} is a 3D DOF")
+        else:
+            if cfg.width != 1.0:
+                raise CaseError("motion.structure.width: a 3D tank's loads are its own (N, N·m); width is the "
+                                "depth of a 2D tank, drop it")
+            if cfg.moving_mass:
+                raise CaseError("motion.structure.moving_mass: moving masses are 2D only for now")
+            turning = [name for name in DOFS_3D[3:] if getattr(cfg, name) is not None]
+            if len(turning) > 1:
+                raise CaseError(f"motion.structure.{turning[1]}: a 3D structure turns about one axis at most "
+                                f"(it has {' and '.join(turning)}); keep one rotation")
         self.dofs: list[Dof] = []
-        for axis, name in enumerate(DOFS):
+        for axis, name in enumerate(names):
             options = getattr(cfg, name)
             if options is not None:
-                self.dofs.append(Dof(axis, options, source_dir, f"motion.structure.{name}"))
+                self.dofs.append(Dof(axis, options, source_dir, f"motion.structure.{name}", axis >= first_rotation))
         if not self.dofs:
-            raise CaseError("motion.structure: a structure needs at least one DOF ([motion.structure.sway], "
-                            ".heave or .roll)")
+            listed = ", ".join(f"[motion.structure.{name}]" for name in names)
+            raise CaseError(f"motion.structure: a structure needs at least one DOF ({listed})")
         self.masses = []
         for k, mass in enumerate(cfg.moving_mass):
             if cfg.roll is None:
@@ -242,9 +283,9 @@ class Structure(Motion):
                 raise CaseError(f"motion.structure.moving_mass.{k}.position: give the mass's position law")
             self.masses.append((mass.mass, Law(mass.position, source_dir, f"motion.structure.moving_mass.{k}.position")))
         self.liquid_weight = 0.0  # m_liquid·g [N], set by the engine from its particles
-        self.q = np.zeros(3)
-        self.qd = np.zeros(3)
-        self.qdd = np.zeros(3)
+        self.q = np.zeros(len(names))
+        self.qd = np.zeros(len(names))
+        self.qdd = np.zeros(len(names))
         for dof in self.dofs:
             self.q[dof.axis], self.qd[dof.axis] = dof.initial, dof.initial_velocity
         self.constrain(0.0)  # a DOF held at the start: its hold instead
@@ -265,25 +306,30 @@ class Structure(Motion):
     def at(self, t: float) -> Kinematics:
         """The pose of the state now (held DOFs first set to their hold at ``t``)."""
         self.constrain(t)
-        k = Kinematics.rest()
         q, qd, qdd = self.q, self.qd, self.qdd
+        if self.dim == 3:
+            k = Kinematics(q[:3].copy(), qd[:3].copy(), qdd[:3].copy())
+            k.set_angles(q[3:].copy(), qd[3:].copy(), qdd[3:].copy())
+            return k
+        k = Kinematics.rest()
         k.d[0], k.d[1], k.dv[0], k.dv[1], k.da[0], k.da[1] = q[0], q[1], qd[0], qd[1], qdd[0], qdd[1]
         k.theta, k.omega, k.alpha = float(q[2]), float(qd[2]), float(qdd[2])
         return k
 
-    def respond(self, t: float, load: tuple[float, float, float]) -> None:
+    def respond(self, t: float, load) -> None:
         """q'' at time ``t`` of the current state under the liquid's ``load`` (Fx, Fy [N/m],
-        Mz [N·m/m] in 2D), into ``qdd``."""
+        Mz [N·m/m] in 2D; Fx, Fy, Fz [N], Mx, My, Mz [N·m] in 3D), into ``qdd``."""
         self.accelerations(t, self.q, self.qd, load, self.qdd)
         for dof in self.dofs:
             if dof.release > t:
                 self.qdd[dof.axis] = 0.0
 
     def accelerations(self, t: float, q, qd, load, out=None) -> np.ndarray:
-        """q'' (3,) of the structure's equations (module docstring) at (t, q, q') under the
-        liquid's 2D ``load``; the DOFs not given stay at rest."""
+        """q'' (3,; 3D: 6,) of the structure's equations (module docstring) at (t, q, q') under
+        the liquid's ``load`` (its components in the order of q); the DOFs not given stay at
+        rest."""
         if out is None:
-            out = np.zeros(3)
+            out = np.zeros(self.q.shape[0])
         for dof in self.dofs:
             a = dof.axis
             b, b1, _ = dof.base.at(t)
@@ -292,10 +338,10 @@ class Structure(Motion):
             if dof.f and rel != 0.0:
                 force -= math.copysign(dof.f, rel)
             mass = dof.mass
-            if a == 1:
+            if a == self.vertical:
                 force += self.liquid_weight
-            elif a == ROLL:
-                theta, omega = float(q[2]), float(qd[2])
+            elif dof.rotational:
+                theta, omega = float(q[a]), float(qd[a])
                 force += self.g * dof.s_g * math.sin(theta)
                 if self.masses:
                     c = math.cos(theta)
@@ -307,7 +353,10 @@ class Structure(Motion):
         return out
 
     def sample(self, t: float) -> list[float]:
-        """``x, y [m], theta [deg], vx, vy [m/s], omega [deg/s]`` of the state now (motion.csv)."""
+        """``x, y [m], theta [deg], vx, vy [m/s], omega [deg/s]`` of the state now (motion.csv;
+        3D: the columns of :meth:`Motion.sample`)."""
+        if self.dim == 3:
+            return super().sample(t)
         q, qd = self.q, self.qd
         return [float(q[0]), float(q[1]), math.degrees(q[2]), float(qd[0]), float(qd[1]), math.degrees(qd[2])]
 
@@ -324,6 +373,10 @@ class Structure(Motion):
 
 
 def _build(cfg, source_dir: str, gravity) -> Structure:
+    if len(gravity) == 3:
+        if gravity[0] != 0.0 or gravity[1] != 0.0:
+            raise CaseError("fluid.gravity: a structure's equations take gravity along -z; give its magnitude")
+        return Structure(cfg.structure, source_dir, -gravity[2], dim=3)
     if gravity[0] != 0.0:
         raise CaseError("fluid.gravity: a structure's equations take gravity along -y; give its magnitude")
     return Structure(cfg.structure, source_dir, -gravity[1])

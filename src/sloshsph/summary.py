@@ -67,7 +67,7 @@ def motion_summary(sim, loads_from: float) -> dict:
         moved = [dof for dof in motion.dofs if dof.initial or dof.initial_velocity] or motion.dofs
         dof = moved[0]
         after = data["time"] >= dof.release - 1e-12
-        name = motion_columns(2)[dof.axis]
+        name = motion_columns(sim.parts.engine.params.dim)[dof.axis]
         sign = -1.0 if (dof.initial or dof.initial_velocity) < 0 else 1.0
         out["damping_ratio"] = damping_ratio(data["time"][after], sign * data[name][after])
     return out

@@ -82,8 +82,12 @@ from .setup import body_names, resolve_case
 METRIC_GROUPS = ("peak", "impulse", "max_elevation", "max_rise", "max_force")
 METRIC_SCALARS = ("leaked_particles", "spilled_particles", "wall_seconds", "steps", "particles")
 # the tank's motion (motion.csv; for a structure the liquid moves, its response): the largest
-# |θ| [deg], |x|, |y| [m] over the metrics' window, and a free decay's damping ratio [-]
-METRIC_MOTION = {"max_roll": "theta", "max_sway": "x", "max_heave": "y", "damping_ratio": None}
+# |θ| [deg], |x|, |y| [m] over the metrics' window, and a free decay's damping ratio [-]; in 3D
+# sway is y and heave z (the six_dof names), with surge x and the three angles
+METRIC_MOTION = {"max_roll": "theta", "max_sway": "x", "max_heave": "y", "damping_ratio": None,
+                 "max_surge": None, "max_pitch": None, "max_yaw": None}
+METRIC_MOTION_3D = {"max_roll": "roll", "max_sway": "y", "max_heave": "z", "damping_ratio": None,
+                    "max_surge": "x", "max_pitch": "pitch", "max_yaw": "yaw"}
 METRIC_ALIASES = {"leaked": "leaked_particles", "wall_time": "wall_seconds", "spilled": "spilled_particles"}
 STUDY_KEYS = {"base", "grid", "zip", "set", "metrics", "metrics_from", "name", "description"}
 DEFAULT_METRICS = ["peak", "impulse", "max_elevation", "max_rise", "max_force", "leaked_particles", "wall_seconds"]
@@ -311,10 +315,12 @@ def metrics_of(result, columns: list[str], start: float = 0.0) -> dict[str, floa
             continue
         if column in METRIC_MOTION:
             motion = result.motion_series
-            name = METRIC_MOTION[column]
-            if name is None:
+            name = (METRIC_MOTION if "theta" in motion else METRIC_MOTION_3D)[column]
+            if column == "damping_ratio":
                 value = s.get("damping_ratio")
                 out[column] = math.nan if value is None else float(value)
+            elif name is None:  # a 3D motion's metric of a 2D run
+                out[column] = math.nan
             else:
                 mt = np.asarray(motion.get("time", []), float)
                 keep = mt >= start - 1e-12

@@ -124,6 +124,20 @@ def test_a_coupled_run_resumed_ends_as_a_run_straight_through(tmp_path):
     assert x[0] == 0.04 and x.min() < 0.0  # it moved: released from 40 mm, through 0 by 0.3 s
 
 
+def test_a_3d_coupled_run_resumed_ends_as_a_run_straight_through(tmp_path):
+    """tld-sway-3d, coarse (dx = 10 mm): 0.1 s, then --resume to 0.2 s, against 0.2 s at once —
+    the six-DOF state and the grid that follows the tank in the checkpoint: the same
+    motion.csv, probes.csv and forces.csv to the last bit."""
+    base = ["tld-sway-3d", "--dx", "0.01", "-q",
+            "--set", "output.snapshots=false", "--set", "output.plots=false", "--set", "output.report=false",
+            "--set", "output.vtk=false"]
+    ext, straight = split_and_straight(tmp_path, base, 0.1, 0.2)
+    for name in ("motion.csv", "probes.csv", "forces.csv"):
+        assert (ext / name).read_text() == (straight / name).read_text(), name
+    motion = np.loadtxt(straight / "motion.csv", delimiter=",", skiprows=1)
+    assert motion[0, 1:3].tolist() == [0.01, 0.005] and motion[-1, 1] < 0.009  # released, moving
+
+
 def test_a_tld_study_reads_the_structure_response(tmp_path):
     """A small tld-tuning: forcing period × (no liquid, 30 mm), through `sloshsph sweep`: the
     motion metrics are columns of results.csv (max_sway the largest |x| of each run's
@@ -203,3 +217,32 @@ def test_a_full_closed_tank_sways_as_a_rigid_mass():
     t, x = res.motion["time"].to_numpy(), res.motion["x"].to_numpy()
     expected = x0 * np.cos(2 * math.pi / period * t)
     assert np.max(np.abs(x - expected)) < 0.02 * x0, np.max(np.abs(x - expected)) / x0
+
+
+def test_a_full_closed_3d_tank_surges_sways_and_heaves_as_a_rigid_mass():
+    """The frozen liquid of the test above in 3D: a closed 0.2 × 0.1 × 0.1 m box filled to its
+    roof (m_l = 2 kg) on three springs at once — surge x, sway y and heave z, each with 5 kg of
+    structure and tuned to its own period (0.5, 0.4, 0.3 s) with the liquid's mass added —
+    released from 5 mm on every axis.  Over 0.6 s (up to two periods; dx = 12.5 mm, 8 particles
+    across: the liquid only has to move as one body), each within 2 % of the amplitude of
+    x0·cos(ωt), ω² = k/(m + m_l), the heave's springs carrying the liquid's weight (measured
+    0.5 %, 0.6 % and 1.1 %, the heave's the liquid's compressibility; the ODE without the
+    liquid's mass: 123–166 %)."""
+    mass, x0 = 5.0, 0.005
+    liquid = 1000.0 * 0.2 * 0.1 * 0.1
+    periods = {"surge": ("x", 0.5), "sway": ("y", 0.4), "heave": ("z", 0.3)}
+    dofs = {name: {"mass": mass, "stiffness": (mass + liquid) * (2 * math.pi / period) ** 2, "initial": x0}
+            for name, (_, period) in periods.items()}
+    case = ss.load_case({"case": {"name": "full-tank-3d"}, "time": {"end": 0.6}, "particles": {"dx": 0.0125},
+                         "tank": {"shape": "box", "width": 0.2, "breadth": 0.1, "height": 0.1, "roof": True},
+                         "fill": [{"depth": 0.1}], "fluid": {"density": 1000.0, "viscosity": 1e-6},
+                         "motion": {"type": "structure", "structure": dofs},
+                         "output": {"snapshots": False, "plots": False}})
+    res = ss.run(case, progress=False)
+    assert res.particles.m[res.particles.kind == 0].sum() == pytest.approx(liquid)
+    t = res.motion["time"].to_numpy()
+    for name, (column, period) in periods.items():
+        error = np.max(np.abs(res.motion[column].to_numpy() - x0 * np.cos(2 * math.pi / period * t))) / x0
+        assert error < 0.02, f"{name}: {error:.3g} of the amplitude"
+    assert np.all(res.motion[["roll", "pitch", "yaw"]].to_numpy() == 0.0)
+    assert res.summary["max_abs_z"] == pytest.approx(x0, rel=0.02)  # from output.loads_from on

@@ -154,6 +154,74 @@ def test_a_held_dof_is_turned_held_and_released_from_rest():
     assert s.qdd[2] == pytest.approx(-10.0 * math.radians(10.0))  # released: the spring pulls it back
 
 
+def test_a_3d_structure_takes_the_load_along_each_dof_and_the_weight_on_heave():
+    """3D, q = (x, y, z, φ, θ, ψ): each DOF's equation reads the load component of its own
+    index (Fx, Fy, Fz, Mx, My, Mz), heave carries the liquid's weight, and a pitch's static
+    moment is g·S_G·sin θ (module docstring)."""
+    s = Structure(StructureOptions(surge=dict(mass=2.0), sway=dict(mass=4.0), heave=dict(mass=5.0, stiffness=10.0),
+                                   pitch=dict(inertia=3.0, static_moment=-1.5, initial=10.0)), "", G, dim=3)
+    s.liquid_weight = 7.0
+    load = np.array([1.0, 2.0, -7.0, 50.0, 6.0, 70.0])  # Mx, Mz: no roll, no yaw DOF
+    s.respond(0.0, load)
+    theta = math.radians(10.0)
+    expected = [0.5, 0.5, 0.0, 0.0, (6.0 + G * -1.5 * math.sin(theta)) / 3.0, 0.0]
+    assert s.qdd == pytest.approx(expected, abs=1e-15)
+    k = s.at(0.0)  # the pose: a positive pitch lowers the +x end (right-handed about y)
+    end = k.rotation() @ np.array([1.0, 0.0, 0.0])
+    assert end[2] == pytest.approx(-math.sin(theta)) and k.angular_velocity() == pytest.approx([0.0, 0.0, 0.0])
+
+
+def test_a_3d_empty_tank_pitches_as_its_pendulum():
+    """The 2D pendulum of the test below, turned into the x–z plane of a 3D box (pitch about
+    y through the pivot): the engine's 3D path — walls placed from the structure's state, the
+    structure's own step limit — against the same reference (second order: ~1e-5), the walls
+    where the pose puts them, and the summary's pitch and damping ratio."""
+    case = ss.load_case({"case": {"name": "empty-pendulum-3d"}, "time": {"end": 3.86, "dt": 1.93 / 2000},
+                         "particles": {"dx": 0.02}, "tank": {"shape": "box", "width": 0.3, "breadth": 0.1, "height": 0.2},
+                         "fluid": {"sound_speed": 10.0},
+                         "motion": {"type": "structure", "pivot": [0.15, 0.05, 0.3],
+                                    "structure": {"pitch": {"inertia": 26.9, "static_moment": -29.2,
+                                                            "damping": 0.326, "initial": 5.0}}},
+                         "output": {"snapshots": False, "plots": False}})
+    res = ss.run(case, progress=False)
+    assert res.summary["particles_fluid"] == 0 and res.summary["status"] == "completed"
+    t, theta = res.motion["time"].to_numpy(), np.radians(res.motion["pitch"].to_numpy())
+    _, _, force, mass, friction, y0, _, _, _ = CASES["pendulum"]
+    ref = reference(force, mass, friction, y0, 3.9)(t)
+    assert np.max(np.abs(theta - ref)) / np.max(np.abs(ref)) < 1e-4
+    assert np.all(res.motion[["x", "y", "z", "roll", "yaw"]].to_numpy() == 0.0)
+    wall = res.particles.kind != 0
+    arm = res.engine.to_tank_frame(res.particles.x[wall]) - res.particles.x_tank[wall]
+    assert np.max(np.abs(arm)) < 1e-12
+    assert res.summary["max_abs_pitch"] == pytest.approx(5.0, rel=1e-3)
+    assert 0.0 < res.summary["damping_ratio"] < 0.01
+
+
+@pytest.mark.parametrize("structure, message", [
+    ({"surge": {"mass": 1.0}}, "motion.structure.surge: a 2D structure"),
+    ({"pitch": {"inertia": 1.0}}, "motion.structure.pitch: a 2D structure"),
+])
+def test_a_2d_structure_refuses_the_3d_dofs(structure, message):
+    with pytest.raises(CaseError, match=message.replace(".", r"\.")):
+        ss.load_case({"tank": {"width": 0.3, "height": 0.2}, "particles": {"dx": 0.02}, "fill": [{"depth": 0.05}],
+                      "motion": {"type": "structure", "structure": structure}})
+
+
+@pytest.mark.parametrize("structure, message", [
+    ({"roll": {"inertia": 1.0}, "pitch": {"inertia": 1.0}}, "motion.structure.pitch: a 3D structure turns about one"),
+    ({"yaw": {"inertia": 1.0, "static_moment": 2.0}}, "motion.structure.yaw.static_moment"),
+    ({"width": 0.5, "surge": {"mass": 1.0}}, "motion.structure.width"),
+    ({"pitch": {"inertia": 1.0}, "moving_mass": [{"mass": 1.0, "position": {"type": "sinusoid", "amplitude": 0.1}}]},
+     "motion.structure.moving_mass: moving masses are 2D only"),
+    ({"surge": {"mass": 1.0, "inertia": 1.0}}, "motion.structure.surge.inertia"),
+    ({}, "motion.structure: a structure needs at least one DOF"),
+])
+def test_a_bad_3d_structure_is_one_error_naming_its_key(structure, message):
+    with pytest.raises(CaseError, match=message.replace(".", r"\.")):
+        ss.load_case({"tank": {"shape": "box", "width": 0.3, "breadth": 0.1, "height": 0.2}, "particles": {"dx": 0.02},
+                      "fill": [{"depth": 0.05}], "motion": {"type": "structure", "structure": structure}})
+
+
 @pytest.mark.parametrize("structure, message", [
     ({"roll": {"mass": 3.0, "inertia": 1.0}}, "motion.structure.roll.mass"),
     ({"roll": {}}, "motion.structure.roll.inertia"),
