@@ -41,23 +41,25 @@ def test_3d_hydrostatic_pressure_with_every_wall_treatment(walls):
     assert abs(surface - case.fill[0].depth) < case.particles.dx, surface
 
 
-@pytest.mark.parametrize("shape", ["prismatic"])
+@pytest.mark.parametrize("shape", ["prismatic", "cylinder"])
 def test_the_other_3d_shapes_hold_a_hydrostatic_column(shape):
     """A chamfered prismatic tank and a horizontal cylinder at rest: the fluid particles'
     pressure grows with depth as ρ0·g (the least-squares slope of p against z over the particles
     beyond 2h of every wall and below the surface, within 3 %), and no particle leaks.  Nearer
     the slanted and curved walls — lattice-stepped bands of wall particles — the pressure runs
-    high (the fit over every particle: 1.11 ρ0·g in the prismatic tank), like the transducer
-    The cylinder is not here: at dx = 0.02 m (15 particles across) the same fit gives 1.55 ρ0·g
-    and its bottom transducer reads 10–17 % high — its lattice-stepped curved wall is not right
-    yet (README, "Three dimensions")."""
+    high (the fit over every particle: 1.11 ρ0·g in the prismatic tank, 1.12 in the cylinder).
+    The cylinder, 0.3 m across and half full, runs at dx = 0.01 m (30 particles across; 0.16 m
+    long, 0.4 s): measured 1.005 ρ0·g (0.4 m long, 0.6 s: 1.021).  At dx = 0.02 m (15 across)
+    only 84 particles lie beyond 2h of its wall and below the surface's 2h, and their fit gives
+    1.55 ρ0·g: too few to measure a gradient, which is why the test runs finer.  Its bottom
+    transducer reads 4.5 % above ρ0·g·(H − h) at 30 across (README, "Three dimensions")."""
     shapes = {"prismatic": ["tank.shape='prismatic'", "tank.chamfer_bottom=[0.05, 0.05]",
-                            "tank.chamfer_top=[0.05, 0.05]"],
-              "cylinder": ["tank.shape='cylinder'", "tank.height=0.3", "tank.breadth=0.3", "fill.0.depth=0.15",
-                           "probe.0.position=[0.2, 0.15, 0.0]", "probe.1.position=[0.0, 0.15, 0.1]",
-                           "probe.2.y=0.15"]}
-    case = resolve_case("hydrostatic-3d", shapes[shape] + ["time.end=0.6", "output.snapshots=false",
-                                                           "output.plots=false"])
+                            "tank.chamfer_top=[0.05, 0.05]", "time.end=0.6"],
+              "cylinder": ["tank.shape='cylinder'", "tank.height=0.3", "tank.breadth=0.3", "tank.width=0.16",
+                           "fill.0.depth=0.15", "particles.dx=0.01", "time.end=0.4",
+                           "probe.0.position=[0.08, 0.15, 0.0]", "probe.1.position=[0.0, 0.15, 0.1]",
+                           "probe.2.x=0.08", "probe.2.y=0.15"]}
+    case = resolve_case("hydrostatic-3d", shapes[shape] + ["output.snapshots=false", "output.plots=false"])
     result = run(case, None, progress=False)
     assert result.summary["leaked_particles"] == 0
     s = result.engine.particles
