@@ -408,13 +408,15 @@ class Baffle(_Section):
     mount: Literal["bottom", "roof"] = Field("bottom", description="vertical/arrow: standing on the bottom or hung from the roof")
     head_width: float = Field(0.0, ge=0, description="arrow: width of the arrow head's base [m]")
     head_angle: float = Field(90.0, gt=0, lt=180, description="arrow: opening angle at the tip [deg]")
-    points: list[Pair] = Field(default_factory=list, description="polyline: [[x, y], ...] centre line [m]")
+    points: list[Pair] = Field(default_factory=list, description="polyline: [[x, y], ...] centre line [m] (3D: [[x, z], ...] "
+                                "transverse, [[y, z], ...] longitudinal)")
     openings: int = Field(3, ge=0, description="perforated: number of horizontal slots through the plate")
     porosity: float = Field(0.2, gt=0, lt=1, description="perforated: open fraction of the plate's height, shared "
                                                          "among the openings")
     opening_height: float = Field(0.0, ge=0, description="perforated: height of each opening [m] (0: from porosity)")
     orientation: Literal["transverse", "longitudinal"] = Field(
-        "transverse", description="3D: a plate across the breadth at x, or along the length at y")
+        "transverse", description="3D: a baffle across the breadth at x (drawn in x–z), or along the length at y "
+                                  "(drawn in y–z)")
     y: float = Field(0.0, description="3D, longitudinal: ordinate of the plate's mid-plane in the tank frame [m]")
 
     @field_validator("shape")

@@ -18,7 +18,7 @@ grid that follows it (:meth:`Engine.ensure_grid`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
@@ -26,7 +26,7 @@ from numba import njit, prange
 from .frames import Kinematics, inverse_transform, place_rigid, place_rigid_3d, transform
 from .geometry import (baffle_polygons, fill_surfaces, fill_velocities, fluid_particles, solid_particles,
                        surface_above, wall_particles)
-from .geometry3d import box_fluid_particles, mode_velocity_3d, solid_box_particles, surface_above_3d
+from .geometry3d import box_fluid_particles, mode_velocity_3d, surface_above_3d
 from .motion import build_motion
 from .neighbors import CellGrid
 from .physics.eos import hydrostatic_density, update_pressure
@@ -34,8 +34,8 @@ from .physics.rates import (DIFFUSION_ANTUONO, KGC, RIEMANN, PairConstants, comp
                             wall_loads)
 from .physics.renormalisation import WIDTH as CORRECTIONS_WIDTH
 from .physics.shifting import SHIFT_LIND, SHIFTING, add_shifting
-from .setup import Case, body_names, box_corners, check_grid, grid_margin, solid_boxes, spray_room, sweep_box
-from .state import FLUID, WALL, Particles, permute_in_place, space
+from .setup import Case, body_names, box_corners, check_grid, grid_margin, solids, spray_room, sweep_box
+from .state import FLUID, WALL, Particles, permute_in_place
 from .structure import body_totals, body_totals_3d
 
 
@@ -99,13 +99,13 @@ def build_particles_3d(case: Case) -> Particles:
     fluid, fluid_surface, fluid_block, fluid_volume = box_fluid_particles(d.tank, boxes, case.particles.dx)
     walls = [d.tank.wall_particles(walls_at.spacing, walls_at.layers, walls_at.first_offset)]
     bodies = [np.zeros(len(walls[0]), np.int16)]
-    solids = solid_boxes(case)
-    for body, lo, hi in solids:
-        pts = solid_box_particles(lo, hi, walls_at.spacing, walls_at.layers, walls_at.first_offset)
+    pieces = solids(case)
+    for body, solid in pieces:
+        pts = solid.wall_particles(walls_at.spacing, walls_at.layers, walls_at.first_offset)
         if body <= len(case.baffle):
-            # a plate spans the tank's bounding box: none of it outside a curved tank, and none
+            # a baffle spans the tank's bounding box: none of it outside a curved tank, and none
             # closer than half a spacing to the wall particles laid before it (the tank's, where
-            # walls sit on the surface, and a crossing plate's)
+            # walls sit on the surface, and a crossing baffle's)
             from scipy.spatial import cKDTree  # plates only: the solver process stays lean
 
             pts = pts[d.tank.contains(pts, margin=0.0)]
@@ -114,10 +114,10 @@ def build_particles_3d(case: Case) -> Particles:
         walls.append(pts)
         bodies.append(np.full(len(pts), body, np.int16))
     walls = np.concatenate(walls)
-    if solids:  # no fluid inside a solid or closer than 0.4·dx to it
+    if pieces:  # no fluid inside a solid or closer than 0.4·dx to it
         keep = np.ones(len(fluid), bool)
-        for _, lo, hi in solids:
-            keep &= ~np.all((fluid > lo - 0.4 * case.particles.dx) & (fluid < hi + 0.4 * case.particles.dx), axis=1)
+        for _, solid in pieces:
+            keep &= ~solid.occupies(fluid, 0.4 * case.particles.dx)
         fluid, fluid_surface = fluid[keep], fluid_surface[keep]
         fluid_block, fluid_volume = fluid_block[keep], fluid_volume[keep]
     reach = walls_at.first_offset + walls_at.layers * walls_at.spacing

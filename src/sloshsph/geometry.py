@@ -18,7 +18,8 @@ from numba import njit, prange
 
 from .errors import GeometryError
 from .frames import tank_frame_point
-from .geometry3d import box_tank, clip_polygon, cylinder_tank, mesh_tank, polygon_area, prismatic_tank
+from .geometry3d import (box_faces, box_tank, clip_polygon, cylinder_tank, mesh_tank, nearest_face, polygon_area,
+                         prismatic_tank, solid_box_particles)
 
 
 @dataclass
@@ -368,6 +369,133 @@ def baffle_polygons(baffle, tank: Tank) -> list[np.ndarray]:
 PLATE_SHAPES_3D = ("vertical", "perforated")
 
 
+class BoxSolid:
+    """A solid box fixed to a 3D tank, ``lower``–``upper`` in the tank frame: a plate baffle's
+    piece or an obstacle (:func:`sloshsph.geometry3d.solid_box_particles` lays its walls)."""
+
+    def __init__(self, lower, upper):
+        self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
+
+    def wall_particles(self, spacing: float, layers: int, first_offset: float) -> np.ndarray:
+        return solid_box_particles(self.lower, self.upper, spacing, layers, first_offset)
+
+    def occupies(self, points: np.ndarray, grow: float) -> np.ndarray:
+        """Mask of the points inside the box grown by ``grow`` [m] on every side."""
+        return np.all((points > self.lower - grow) & (points < self.upper + grow), axis=1)
+
+    def section(self, y: float) -> np.ndarray | None:
+        """Its outline (M, 2) in the x–z plane cut at ``y``, or None where the plane misses it."""
+        (x0, y0, z0), (x1, y1, z1) = self.lower, self.upper
+        if not y0 <= y <= y1:
+            return None
+        return np.array([[x0, z0], [x1, z0], [x1, z1], [x0, z1]])
+
+    def faces(self) -> list[np.ndarray]:
+        return box_faces(self.lower, self.upper)
+
+    def nearest_face(self, point) -> tuple[float, np.ndarray]:
+        return nearest_face(self.lower, self.upper, point)
+
+
+class PrismSolid:
+    """A baffle of any 2D shape in 3D: its outline (M, 2), counter-clockwise in the plane
+    (u, z), extruded over ``span`` along the other horizontal axis.  ``axis`` 0: u is x and the
+    outline runs across the breadth (a transverse baffle); 1: u is y, along the length (a
+    longitudinal one).  Its wall particles are the 2D baffle's (:func:`solid_particles`: the
+    outline half a spacing inside, and the interior's lattice) repeated at every spacing along
+    the extrusion, centred in the span as a box's are."""
+
+    def __init__(self, outline: np.ndarray, axis: int, span: tuple[float, float]):
+        self.outline = np.asarray(outline, float)
+        self.axis = axis
+        self.along = 1 - axis  # the extrusion's axis
+        self.span = (float(span[0]), float(span[1]))
+        self._solid = Tank(self.outline, True)
+        lo, hi = np.zeros(3), np.zeros(3)
+        lo[[axis, 2]], hi[[axis, 2]] = self.outline.min(axis=0), self.outline.max(axis=0)
+        lo[self.along], hi[self.along] = self.span
+        self.lower, self.upper = lo, hi
+
+    def _to_3d(self, uz: np.ndarray, s: np.ndarray) -> np.ndarray:
+        out = np.empty((len(uz), 3))
+        out[:, self.axis], out[:, 2], out[:, self.along] = uz[:, 0], uz[:, 1], s
+        return out
+
+    def wall_particles(self, spacing: float, layers: int, first_offset: float) -> np.ndarray:
+        section = solid_particles(self.outline, spacing)
+        s0, s1 = self.span
+        n = max(1, int(np.floor((s1 - s0 - 2.0 * first_offset) / spacing + 1e-9)) + 1)
+        along = 0.5 * (s0 + s1) - 0.5 * (n - 1) * spacing + spacing * np.arange(n)
+        uz = np.tile(section, (n, 1))
+        return np.ascontiguousarray(self._to_3d(uz, np.repeat(along, len(section))))
+
+    def occupies(self, points: np.ndarray, grow: float) -> np.ndarray:
+        s = points[:, self.along]
+        near = (s > self.span[0] - grow) & (s < self.span[1] + grow)
+        near[near] = self._solid.contains(points[near][:, [self.axis, 2]], margin=-grow)
+        return near
+
+    def section(self, y: float) -> np.ndarray | None:
+        if self.axis == 0:
+            return self.outline.copy() if self.span[0] <= y <= self.span[1] else None
+        # a longitudinal baffle cut across its outline at u = y: the z range it fills there
+        crossings = self._solid._crossings(y) if self.lower[1] <= y <= self.upper[1] else np.zeros(0)
+        if len(crossings) < 2:
+            return None
+        z0, z1 = float(np.min(crossings)), float(np.max(crossings))
+        (x0, x1) = self.span
+        return np.array([[x0, z0], [x1, z0], [x1, z1], [x0, z1]])
+
+    def faces(self) -> list[np.ndarray]:
+        s0, s1 = self.span
+        n = len(self.outline)
+        ends = [self._to_3d(self.outline, np.full(n, s)) for s in (s0, s1)]
+        sides = [self._to_3d(np.array([a, b, b, a]), np.array([s0, s0, s1, s1]))
+                 for a, b in zip(self.outline, np.roll(self.outline, -1, axis=0))]
+        return [ends[0][::-1], ends[1], *sides]
+
+    def nearest_face(self, point) -> tuple[float, np.ndarray]:
+        """(distance, outward unit normal) of the solid's face nearest to ``point``: an edge of
+        the outline (the end caps lie on the tank's walls)."""
+        p = np.asarray(point, float)
+        uz = p[[self.axis, 2]]
+        distance = float(self._solid.distance_to_walls(uz[None, :])[0])
+        inward = self._solid.inward_normal(uz)  # into the solid
+        normal = np.zeros(3)
+        normal[self.axis], normal[2] = -inward[0], -inward[1]
+        return distance, normal
+
+
+class _SectionBox:
+    """A 3D tank's bounding box seen in a baffle's plane, as the 2D shapes read a tank: the
+    floor at its lowest point and the roof at its top, everywhere (a plate's mount)."""
+
+    def __init__(self, bottom: float, top: float):
+        self.bottom, self.top = bottom, top
+
+    def floor_at(self, u: float) -> float:
+        return self.bottom
+
+    def roof_at(self, u: float) -> float:
+        return self.top
+
+
+def baffle_solids_3d(b, tank) -> list:
+    """A 3D tank's baffle as solids in the tank frame: a plate (vertical, perforated) as its
+    boxes (:func:`baffle_boxes_3d`), any other 2D shape (arrow, polyline) as the 2D baffle's
+    outline in the plane x–z at the tank's mid-breadth (``orientation = "transverse"``, ``x``
+    its position, polyline points [[x, z], ...]) or y–z (``"longitudinal"``, ``y`` its
+    position, points [[y, z], ...]) extruded over the tank's bounding box (:class:`PrismSolid`)."""
+    if b.shape in PLATE_SHAPES_3D:
+        return [BoxSolid(lo, hi) for lo, hi in baffle_boxes_3d(b, tank)]
+    lower, upper = np.asarray(tank.lower, float), np.asarray(tank.upper, float)
+    axis = 0 if b.orientation == "transverse" else 1
+    plane = b if axis == 0 else b.model_copy(update={"x": b.y})
+    outline = BAFFLE_SHAPES[b.shape](plane, _SectionBox(float(lower[2]), float(upper[2])))
+    along = 1 - axis
+    return [PrismSolid(outline, axis, (float(lower[along]), float(upper[along])))]
+
+
 def baffle_boxes_3d(b, tank) -> list[tuple[np.ndarray, np.ndarray]]:
     """A 3D tank's plate baffle as (lower, upper) boxes in the tank frame, one per solid piece
     (:func:`plate_spans`): ``orientation = "transverse"`` a plate across the breadth at ``x``,
@@ -375,7 +503,7 @@ def baffle_boxes_3d(b, tank) -> list[tuple[np.ndarray, np.ndarray]]:
     the tank's lowest point (``mount = "bottom"``) or down from its top (``"roof"``), spanning
     the tank's bounding box (particles outside a curved tank are left out when it is built)."""
     if b.shape not in PLATE_SHAPES_3D:
-        raise GeometryError(f'shape: a 3D tank\'s baffles are plates, "vertical" or "perforated", not {b.shape!r}')
+        raise GeometryError(f'shape: {b.shape!r} is not a plate ("vertical" or "perforated")')
     if b.height <= 0:
         raise GeometryError("height: a plate baffle needs height > 0")
     lower, upper = np.asarray(tank.lower, float), np.asarray(tank.upper, float)

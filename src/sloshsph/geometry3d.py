@@ -589,11 +589,12 @@ def nearest_face(lower, upper, point, top: bool = True) -> tuple[float, np.ndarr
 
 def wall_normal(tank, obstacles, point) -> np.ndarray:
     """The unit normal into the fluid of the solid surface nearest to ``point``: a tank face's
-    inward normal, or an obstacle face's outward one (``obstacles``: (lower, upper) pairs)."""
+    inward normal, or an obstacle face's outward one (``obstacles``: solids with a
+    ``nearest_face(point)``, :class:`sloshsph.geometry.BoxSolid` and ``PrismSolid``)."""
     normal = tank.inward_normal(point)
     best = float(tank.distance_to_walls(np.asarray(point, float))[0])
-    for lower, upper in obstacles:
-        distance, outward = nearest_face(lower, upper, point)
+    for solid in obstacles:
+        distance, outward = solid.nearest_face(point)
         if distance < best:
             best, normal = distance, outward
     return normal

@@ -17,7 +17,7 @@ from .frames import Kinematics, transform  # noqa: E402
 from .io import read_probes_csv, read_snapshots  # noqa: E402
 from .probes import impacts  # noqa: E402
 from .reference import probe_references  # noqa: E402
-from .setup import solid_boxes  # noqa: E402
+from .setup import solids  # noqa: E402
 
 
 def pressure_scale(case) -> tuple[float, float]:
@@ -134,14 +134,14 @@ def plot_snapshots_3d(path: Path, snapshots: list[dict], case, outline=None, cou
         sc = ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 2], s=size, c=values_of(snap, fluid), cmap=cmap,
                         vmin=vmin, vmax=vmax, linewidths=0)
         ax.plot(closed[:, 0], closed[:, 2], color="k", lw=0.6)
-        for _, lo, hi in solid_boxes(case):  # the plate baffles' and obstacles' sections in the slice
-            if lo[1] <= 0.5 * breadth <= hi[1]:
-                box = np.array([[lo[0], 0.5 * breadth, lo[2]], [hi[0], 0.5 * breadth, lo[2]],
-                                [hi[0], 0.5 * breadth, hi[2]], [lo[0], 0.5 * breadth, hi[2]],
-                                [lo[0], 0.5 * breadth, lo[2]]])
+        for _, solid in solids(case):  # the baffles' and obstacles' sections in the slice
+            cut = solid.section(0.5 * breadth)
+            if cut is not None:
+                outline = np.column_stack([cut[:, 0], np.full(len(cut), 0.5 * breadth), cut[:, 1]])
+                outline = np.vstack([outline, outline[:1]])
                 if kin is not None:
-                    box = transform(box, kin, np.asarray(snap["pivot"]))
-                ax.fill(box[:, 0], box[:, 2], color="0.6", lw=0.6, ec="k")
+                    outline = transform(outline, kin, np.asarray(snap["pivot"]))
+                ax.fill(outline[:, 0], outline[:, 2], color="0.6", lw=0.6, ec="k")
         ax.set_aspect("equal")
         ax.set_title(f"t = {snap['time']:.3f} s, slice y = {mid:.3g} m", fontsize=9)
         ax.set_xlabel("x [m]")

@@ -24,7 +24,7 @@ from numba import njit
 from .frames import tank_frame_point
 from .kernels import kernel_w_dw
 from .geometry3d import wall_normal
-from .setup import body_names, solid_boxes
+from .setup import body_names, solids
 from .neighbors import block_slice, block_slices, cell_index
 from .state import FLUID
 from .vectors import row, vadd, vdiv, vdot, vscale, vsub
@@ -144,7 +144,7 @@ class ProbeSet:
                 offset = h if probe.offset == "auto" else float(probe.offset)
                 point = np.asarray(probe.position, float)
                 normal = engine.tank.inward_normal(point) if engine.params.dim == 2 else \
-                    wall_normal(engine.tank, [(lo, hi) for _, lo, hi in solid_boxes(engine.case)], point)
+                    wall_normal(engine.tank, [solid for _, solid in solids(engine.case)], point)
                 centre = point + offset * normal
                 points.extend(face_points(centre, normal, probe.diameter))
         self.dim = engine.params.dim

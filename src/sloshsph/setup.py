@@ -22,8 +22,8 @@ import numpy as np
 from . import config
 from .boundaries import BOUNDARIES, WallPlacement, WallScales, WallTreatment
 from .errors import CaseError, GeometryError
-from .geometry import Tank, baffle_boxes_3d, baffle_polygons, build_tank, layer_depth, opening_height, fill_boxes, wall_particles
-from .geometry3d import clip_polygon, fill_boxes_3d, polygon_area, solid_box_particles
+from .geometry import BoxSolid, PrismSolid, Tank, baffle_polygons, baffle_solids_3d, build_tank, layer_depth, opening_height, fill_boxes, wall_particles
+from .geometry3d import clip_polygon, fill_boxes_3d, polygon_area
 from .kernels import KERNELS, Kernel
 from .frames import transform
 from .motion import Motion, Table, build_motion
@@ -108,12 +108,13 @@ def obstacle_boxes(case) -> list[tuple[np.ndarray, np.ndarray]]:
             for b in case.obstacle]
 
 
-def solid_boxes(case) -> list[tuple[int, np.ndarray, np.ndarray]]:
-    """3D: every solid box fixed to the tank as (body, lower, upper) in the tank frame, in body
-    order: each plate baffle's solid pieces (body k + 1), then the obstacles."""
+def solids(case) -> list[tuple[int, BoxSolid | PrismSolid]]:
+    """3D: every solid fixed to the tank as (body, solid) in the tank frame, in body order:
+    each baffle's solid pieces (body k + 1: a plate's boxes, another shape's extruded outline;
+    :func:`sloshsph.geometry.baffle_solids_3d`), then the obstacles' boxes."""
     tank = case.derived.tank
-    boxes = [(k + 1, lo, hi) for k, b in enumerate(case.baffle) for lo, hi in baffle_boxes_3d(b, tank)]
-    return boxes + [(1 + len(case.baffle) + k, lo, hi) for k, (lo, hi) in enumerate(obstacle_boxes(case))]
+    pieces = [(k + 1, solid) for k, b in enumerate(case.baffle) for solid in baffle_solids_3d(b, tank)]
+    return pieces + [(1 + len(case.baffle) + k, BoxSolid(lo, hi)) for k, (lo, hi) in enumerate(obstacle_boxes(case))]
 
 
 def derive(case: config.Case) -> Parameters:
@@ -326,14 +327,23 @@ def check_geometry_3d(case: Case, tank) -> None:
         raise CaseError("fill: the case has no fluid; add a [[fill]] block")
     for index, baffle in enumerate(case.baffle):
         try:
-            baffle_boxes_3d(baffle, tank)
+            pieces = baffle_solids_3d(baffle, tank)
         except GeometryError as err:
             raise CaseError(f"baffle.{index}.{err}") from None
         axis, name = (0, "x") if baffle.orientation == "transverse" else (1, "y")
         at = getattr(baffle, name)
-        if not (tank.lower[axis] < at - 0.5 * baffle.thickness and at + 0.5 * baffle.thickness < tank.upper[axis]):
-            raise CaseError(f"baffle.{index}.{name}: the {baffle.orientation} plate at {name} = {at:g} m "
+        key = "points" if baffle.shape == "polyline" else name
+        lo = min(float(piece.lower[axis]) for piece in pieces)
+        hi = max(float(piece.upper[axis]) for piece in pieces)
+        if not (tank.lower[axis] < lo and hi < tank.upper[axis]):
+            where = "" if baffle.shape == "polyline" else f" at {name} = {at:g} m"
+            raise CaseError(f"baffle.{index}.{key}: the {baffle.orientation} {baffle.shape} baffle{where} "
                             f"reaches outside the tank ({tank.lower[axis]:g}..{tank.upper[axis]:g} m)")
+        z_lo = min(float(piece.lower[2]) for piece in pieces)
+        z_hi = max(float(piece.upper[2]) for piece in pieces)
+        if z_lo < tank.lower[2] - 1e-9 or z_hi > tank.upper[2] + 1e-9:
+            raise CaseError(f"baffle.{index}.{'points' if baffle.shape == 'polyline' else 'height'}: the baffle "
+                            f"reaches z = {z_lo:g}..{z_hi:g} m, outside the tank (0..{size[2]:g} m)")
         if baffle.height > size[2] + 1e-9:
             raise CaseError(f"baffle.{index}.height: {baffle.height:g} m is taller than the tank ({size[2]:g} m)")
         check_openings(case, index, baffle)
@@ -560,8 +570,7 @@ def estimate(case: Case, threads: int) -> Estimate:
             volume += extent[0] * extent[1] * extent[2]
         fluid = volume / dx ** 3
         walls = len(tank.wall_particles(spacing, d.walls.layers, d.walls.first_offset)) + \
-            sum(len(solid_box_particles(lo, hi, spacing, d.walls.layers, d.walls.first_offset))
-                for _, lo, hi in solid_boxes(case))
+            sum(len(solid.wall_particles(spacing, d.walls.layers, d.walls.first_offset)) for _, solid in solids(case))
         per_particle, rate = BYTES_PER_PARTICLE_3D, RATE_PER_THREAD_3D
     else:
         fluid_area = sum(polygon_area(clip_polygon(tank.vertices, box)) for box in d.fill_boxes)

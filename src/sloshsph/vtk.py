@@ -15,9 +15,8 @@ import numpy as np
 
 from .frames import Kinematics, transform
 from .geometry import baffle_polygons
-from .geometry3d import box_faces
-from .setup import solid_boxes
 from .io import atomic_write_text, read_snapshots
+from .setup import solids
 
 
 # --------------------------------------------------------------------------------------------
@@ -132,7 +131,7 @@ def write_vtk(out: Path, case, snapshots: list[dict] | None = None) -> Path | No
 def _write_vtk_3d(out: Path, folder: Path, case, snapshots: list[dict]) -> Path:
     """:func:`write_vtk` of a 3D case: the particles as in 2D (their three coordinates), the
     tank's wall faces and its obstacles' as polygons (``vtk/tank_NNNNNN.vtp``, series ``tank.pvd``)."""
-    faces = case.derived.tank.faces() + [f for _, lo, hi in solid_boxes(case) for f in box_faces(lo, hi)]
+    faces = case.derived.tank.faces() + [f for _, solid in solids(case) for f in solid.faces()]
     particles, frames = [], []
     for k, snap in enumerate(snapshots):
         x = snap["x"]

@@ -164,6 +164,7 @@ def test_a_bad_3d_case_is_one_line_and_exit_2(tmp_path):
 
 
 def test_an_obstacle_is_a_shell_of_wall_particles_and_its_faces_face_the_fluid():
+    from sloshsph.geometry import BoxSolid
     from sloshsph.geometry3d import solid_box_particles, wall_normal
 
     lo, hi = np.array([0.2, 0.1, 0.0]), np.array([0.3, 0.3, 0.1])
@@ -175,9 +176,10 @@ def test_an_obstacle_is_a_shell_of_wall_particles_and_its_faces_face_the_fluid()
     plate = solid_box_particles(np.array([0.2, 0.0, 0.0]), np.array([0.204, 0.2, 0.1]), 0.01, 3, 0.005)
     assert np.allclose(plate[:, 0], 0.202)
     tank = BoxTank(np.array([1.0, 0.4, 0.5]), roof=False)
-    assert wall_normal(tank, [(lo, hi)], [0.2, 0.2, 0.05]) == pytest.approx([-1.0, 0.0, 0.0])  # the face towards −x
-    assert wall_normal(tank, [(lo, hi)], [0.25, 0.2, 0.1]) == pytest.approx([0.0, 0.0, 1.0])  # its top
-    assert wall_normal(tank, [(lo, hi)], [1.0, 0.2, 0.05]) == pytest.approx([-1.0, 0.0, 0.0])  # the tank's end
+    box = [BoxSolid(lo, hi)]
+    assert wall_normal(tank, box, [0.2, 0.2, 0.05]) == pytest.approx([-1.0, 0.0, 0.0])  # the face towards −x
+    assert wall_normal(tank, box, [0.25, 0.2, 0.1]) == pytest.approx([0.0, 0.0, 1.0])  # its top
+    assert wall_normal(tank, box, [1.0, 0.2, 0.05]) == pytest.approx([-1.0, 0.0, 0.0])  # the tank's end
 
 
 def test_a_case_with_an_obstacle_reports_its_load_as_a_body():
@@ -241,8 +243,51 @@ def test_3d_plate_baffles_are_wall_particles_in_their_boxes_with_fluid_in_the_op
     assert "baffle1_fz" in ForceSet(engine).names
 
 
+SHAPED = ['baffle=[{shape = "arrow", x = 0.2, height = 0.15, thickness = 0.01, head_width = 0.08, head_angle = 90}, '
+          '{shape = "polyline", orientation = "longitudinal", points = [[0.05, 0.28], [0.1, 0.2]], thickness = 0.01}]']
+
+
+@pytest.mark.parametrize("shape", [[], ["tank.shape='cylinder'", "tank.breadth=0.3", "probe=[]"]])
+def test_3d_arrow_and_polyline_baffles_are_their_2d_outlines_extruded(shape):
+    """The thesis' arrow (a stem with a 0.08 m head, tip 0.15 m above the floor) across the
+    breadth at x = 0.2 m, and a roof-side slanted polyline along the length: every baffle
+    particle lies inside its 2D outline (grown by the wall particles' half spacing) in its
+    plane and inside the tank, none closer than half a spacing to another wall particle, no
+    fluid inside either outline, fluid on both sides of the arrow's stem and above its head,
+    and each baffle is a body of forces.csv."""
+    from scipy.spatial import cKDTree
+
+    from sloshsph.geometry import Tank, baffle_solids_3d
+    from sloshsph.probes import ForceSet
+
+    case = resolve_case("hydrostatic-3d", SHAPED + ["particles.dx=0.01"] + shape)
+    engine = Engine(case)
+    s = engine.particles
+    spacing = case.derived.walls.spacing
+    walls_x = s.x[s.kind == WALL]
+    assert cKDTree(walls_x).query(walls_x, k=2)[0][:, 1].min() >= 0.5 * spacing - 1e-12
+    fluid = s.x[s.kind == 0]
+    planes = [(0, 2), (1, 2)]  # the arrow's outline in x–z, the polyline's in y–z
+    for k, baffle in enumerate(case.baffle):
+        (solid,) = baffle_solids_3d(baffle, engine.tank)
+        outline = Tank(solid.outline, True)
+        mine = s.x[(s.kind == WALL) & (s.body == k + 1)]
+        assert len(mine) > 0 and np.all(engine.tank.contains(mine, margin=0.0))
+        assert np.all(outline.contains(mine[:, planes[k]], margin=-1e-9))
+        assert not np.any(outline.contains(fluid[:, planes[k]], margin=0.0))
+    arrow = baffle_solids_3d(case.baffle[0], engine.tank)[0].outline
+    assert arrow[:, 1].max() == pytest.approx(engine.tank.lower[2] + 0.15)  # the tip at the baffle's height
+    low = (fluid[:, 2] < engine.tank.lower[2] + 0.05) & (np.abs(fluid[:, 1] - 0.1) < 0.05)
+    assert np.any(low & (fluid[:, 0] < 0.2 - 0.01)) and np.any(low & (fluid[:, 0] > 0.2 + 0.01))
+    assert np.any((np.abs(fluid[:, 0] - 0.2) < 0.01) & (fluid[:, 2] > engine.tank.lower[2] + 0.16))
+    names = ForceSet(engine).names
+    assert "baffle0_fx" in names and "baffle1_fy" in names
+
+
 @pytest.mark.parametrize("override,key", [
-    ('baffle=[{shape = "arrow", x = 0.2, height = 0.1, thickness = 0.01, head_width = 0.04}]', "baffle.0.shape"),
+    ('baffle=[{shape = "arrow", x = 0.2, height = 0.1, thickness = 0.01, head_width = 0.005}]', "baffle.0.head_width"),
+    ('baffle=[{shape = "arrow", x = 0.39, height = 0.1, thickness = 0.01, head_width = 0.04}]', "baffle.0.x"),
+    ('baffle=[{shape = "polyline", points = [[0.1, 0.1], [0.5, 0.1]], thickness = 0.01}]', "baffle.0.points"),
     ('baffle=[{shape = "vertical", x = 0.45, height = 0.1, thickness = 0.01}]', "baffle.0.x"),
     ('baffle=[{shape = "vertical", orientation = "longitudinal", y = 0.2, height = 0.1, thickness = 0.01}]',
      "baffle.0.y"),
