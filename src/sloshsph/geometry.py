@@ -393,6 +393,11 @@ class BoxSolid:
     def faces(self) -> list[np.ndarray]:
         return box_faces(self.lower, self.upper)
 
+    def volume_in(self, box) -> float:
+        """Its volume inside the block ``box`` = (x0, x1, y0, y1, z0, z1) [m³]."""
+        extent = [max(0.0, min(box[2 * a + 1], self.upper[a]) - max(box[2 * a], self.lower[a])) for a in range(3)]
+        return float(np.prod(extent))
+
     def nearest_face(self, point) -> tuple[float, np.ndarray]:
         return nearest_face(self.lower, self.upper, point)
 
@@ -445,6 +450,15 @@ class PrismSolid:
         z0, z1 = float(np.min(crossings)), float(np.max(crossings))
         (x0, x1) = self.span
         return np.array([[x0, z0], [x1, z0], [x1, z1], [x0, z1]])
+
+    def volume_in(self, box) -> float:
+        """Its volume inside the block ``box`` = (x0, x1, y0, y1, z0, z1) [m³]: the outline
+        clipped to the block's section times the overlap of the spans."""
+        a = self.axis
+        area = polygon_area(clip_polygon(self.outline, (box[2 * a], box[2 * a + 1], box[4], box[5])))
+        along = self.along
+        overlap = max(0.0, min(box[2 * along + 1], self.span[1]) - max(box[2 * along], self.span[0]))
+        return float(area * overlap)
 
     def faces(self) -> list[np.ndarray]:
         s0, s1 = self.span

@@ -568,9 +568,11 @@ def estimate(case: Case, threads: int) -> Estimate:
         for box in d.fill_boxes:
             extent = [max(0.0, min(box[2 * a + 1], size[a]) - max(box[2 * a], 0.0)) for a in range(3)]
             volume += extent[0] * extent[1] * extent[2]
-        fluid = volume / dx ** 3
+        pieces = solids(case)  # less the baffles' and obstacles' volume in the blocks
+        volume -= sum(solid.volume_in(box) for _, solid in pieces for box in d.fill_boxes)
+        fluid = max(volume, 0.0) / dx ** 3
         walls = len(tank.wall_particles(spacing, d.walls.layers, d.walls.first_offset)) + \
-            sum(len(solid.wall_particles(spacing, d.walls.layers, d.walls.first_offset)) for _, solid in solids(case))
+            sum(len(solid.wall_particles(spacing, d.walls.layers, d.walls.first_offset)) for _, solid in pieces)
         per_particle, rate = BYTES_PER_PARTICLE_3D, RATE_PER_THREAD_3D
     else:
         fluid_area = sum(polygon_area(clip_polygon(tank.vertices, box)) for box in d.fill_boxes)
