@@ -246,3 +246,8 @@ def test_a_full_closed_3d_tank_surges_sways_and_heaves_as_a_rigid_mass():
         assert error < 0.02, f"{name}: {error:.3g} of the amplitude"
     assert np.all(res.motion[["roll", "pitch", "yaw"]].to_numpy() == 0.0)
     assert res.summary["max_abs_z"] == pytest.approx(x0, rel=0.02)  # from output.loads_from on
+    from sloshsph.sweep import metrics_of  # a study's metrics read the 3D columns
+
+    metrics = metrics_of(res, ["max_surge", "max_sway", "max_heave", "max_pitch", "max_roll"])
+    assert [metrics[k] for k in ("max_surge", "max_sway", "max_heave")] == pytest.approx([x0] * 3, rel=0.02)
+    assert metrics["max_pitch"] == 0.0 and metrics["max_roll"] == 0.0
