@@ -171,32 +171,6 @@ def test_a_3d_structure_takes_the_load_along_each_dof_and_the_weight_on_heave():
     assert end[2] == pytest.approx(-math.sin(theta)) and k.angular_velocity() == pytest.approx([0.0, 0.0, 0.0])
 
 
-def test_a_3d_empty_tank_pitches_as_its_pendulum():
-    """The 2D pendulum of the test below, turned into the x–z plane of a 3D box (pitch about
-    y through the pivot): the engine's 3D path — walls placed from the structure's state, the
-    structure's own step limit — against the same reference (second order: ~1e-5), the walls
-    where the pose puts them, and the summary's pitch and damping ratio."""
-    case = ss.load_case({"case": {"name": "empty-pendulum-3d"}, "time": {"end": 3.86, "dt": 1.93 / 2000},
-                         "particles": {"dx": 0.02}, "tank": {"shape": "box", "width": 0.3, "breadth": 0.1, "height": 0.2},
-                         "fluid": {"sound_speed": 10.0},
-                         "motion": {"type": "structure", "pivot": [0.15, 0.05, 0.3],
-                                    "structure": {"pitch": {"inertia": 26.9, "static_moment": -29.2,
-                                                            "damping": 0.326, "initial": 5.0}}},
-                         "output": {"snapshots": False, "plots": False}})
-    res = ss.run(case, progress=False)
-    assert res.summary["particles_fluid"] == 0 and res.summary["status"] == "completed"
-    t, theta = res.motion["time"].to_numpy(), np.radians(res.motion["pitch"].to_numpy())
-    _, _, force, mass, friction, y0, _, _, _ = CASES["pendulum"]
-    ref = reference(force, mass, friction, y0, 3.9)(t)
-    assert np.max(np.abs(theta - ref)) / np.max(np.abs(ref)) < 1e-4
-    assert np.all(res.motion[["x", "y", "z", "roll", "yaw"]].to_numpy() == 0.0)
-    wall = res.particles.kind != 0
-    arm = res.engine.to_tank_frame(res.particles.x[wall]) - res.particles.x_tank[wall]
-    assert np.max(np.abs(arm)) < 1e-12
-    assert res.summary["max_abs_pitch"] == pytest.approx(5.0, rel=1e-3)
-    assert 0.0 < res.summary["damping_ratio"] < 0.01
-
-
 @pytest.mark.parametrize("structure, message", [
     ({"surge": {"mass": 1.0}}, "motion.structure.surge: a 2D structure"),
     ({"pitch": {"inertia": 1.0}}, "motion.structure.pitch: a 2D structure"),
@@ -239,26 +213,36 @@ def test_a_bad_structure_is_one_error_naming_its_key(structure, message):
                       "motion": {"type": "structure", "structure": structure}})
 
 
-def test_an_empty_tank_on_its_structure_runs_through_the_engine():
+PENDULUM_TANKS = {  # the 2D tank rolls about z; the 3D box pitches about y, its x–z plane the 2D one's
+    2: ({"width": 0.3, "height": 0.2}, [0.15, 0.3], "roll", "theta"),
+    3: ({"shape": "box", "width": 0.3, "breadth": 0.1, "height": 0.2}, [0.15, 0.05, 0.3], "pitch", "pitch"),
+}
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_an_empty_tank_on_its_structure_runs_through_the_engine(dim):
     """The whole engine path — walls placed from the structure's state, the liquid's load
     (none: an empty tank), the structure's own step limit — for a pendulum: against the
-    reference at the case's fixed Δt = T/2000 over two periods (second order: ~1e-5)."""
+    reference at the case's fixed Δt = T/2000 over two periods (second order: ~1e-5); in 3D
+    the same pendulum pitching about y, its other five DOFs at rest."""
+    tank, pivot, dof, column = PENDULUM_TANKS[dim]
     case = ss.load_case({"case": {"name": "empty-pendulum"}, "time": {"end": 3.86, "dt": 1.93 / 2000},
-                         "particles": {"dx": 0.02}, "tank": {"width": 0.3, "height": 0.2},
-                         "fluid": {"sound_speed": 10.0},
-                         "motion": {"type": "structure", "pivot": [0.15, 0.3],
-                                    "structure": {"roll": {"inertia": 26.9, "static_moment": -29.2,
-                                                           "damping": 0.326, "initial": 5.0}}},
+                         "particles": {"dx": 0.02}, "tank": tank, "fluid": {"sound_speed": 10.0},
+                         "motion": {"type": "structure", "pivot": pivot,
+                                    "structure": {dof: {"inertia": 26.9, "static_moment": -29.2,
+                                                        "damping": 0.326, "initial": 5.0}}},
                          "output": {"snapshots": False, "plots": False}})
     res = ss.run(case, progress=False)
     assert res.summary["particles_fluid"] == 0 and res.summary["status"] == "completed"
-    t, theta = res.motion["time"].to_numpy(), np.radians(res.motion["theta"].to_numpy())
+    t, theta = res.motion["time"].to_numpy(), np.radians(res.motion[column].to_numpy())
     _, _, force, mass, friction, y0, _, _, _ = CASES["pendulum"]
     ref = reference(force, mass, friction, y0, 3.9)(t)
     assert np.max(np.abs(theta - ref)) / np.max(np.abs(ref)) < 1e-4
+    if dim == 3:
+        assert np.all(res.motion[["x", "y", "z", "roll", "yaw"]].to_numpy() == 0.0)
     wall = res.particles.kind != 0
     # the walls stand where the pose puts them: rotated about the pivot by the final angle
     arm = res.engine.to_tank_frame(res.particles.x[wall]) - res.particles.x_tank[wall]
     assert np.max(np.abs(arm)) < 1e-12
-    assert res.summary["max_abs_theta"] == pytest.approx(5.0, rel=1e-3)
+    assert res.summary[f"max_abs_{column}"] == pytest.approx(5.0, rel=1e-3)
     assert 0.0 < res.summary["damping_ratio"] < 0.01  # B_φ alone: ζ = B/(2·sqrt(I·g·|S_G|)) = 0.0018

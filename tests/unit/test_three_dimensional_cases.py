@@ -199,6 +199,19 @@ def test_a_case_with_an_obstacle_reports_its_load_as_a_body():
     assert probes.pressure_points_tank[0] == pytest.approx([2.3955 - case.derived.h, 0.5, 0.021])
 
 
+def _built_apart(overrides):
+    """(case, engine, fluid positions) of hydrostatic-3d with ``overrides``, after checking that
+    no two wall particles are closer than half their spacing (baffles meeting walls, crossing)."""
+    from scipy.spatial import cKDTree
+
+    case = resolve_case("hydrostatic-3d", overrides)
+    engine = Engine(case)
+    s = engine.particles
+    walls_x = s.x[s.kind == WALL]
+    assert cKDTree(walls_x).query(walls_x, k=2)[0][:, 1].min() >= 0.5 * case.derived.walls.spacing - 1e-12
+    return case, engine, s.x[s.kind == 0]
+
+
 PLATES = ['baffle=[{shape = "perforated", x = 0.2, height = 0.25, thickness = 0.01, openings = 2, porosity = 0.4}, '
           '{shape = "vertical", orientation = "longitudinal", y = 0.1, height = 0.1, thickness = 0.01, mount = "roof"}]']
 
@@ -211,17 +224,10 @@ def test_3d_plate_baffles_are_wall_particles_in_their_boxes_with_fluid_in_the_op
     its plate's boxes and inside the tank, none is closer than half a spacing to another wall
     particle (the tank's walls and the crossing plate), no fluid lies in a plate, and the
     lower slot holds fluid on both sides of the plate's plane."""
-    from scipy.spatial import cKDTree
-
     from sloshsph.geometry import baffle_boxes_3d
 
-    case = resolve_case("hydrostatic-3d", PLATES + walls + shape)
-    engine = Engine(case)
+    case, engine, fluid = _built_apart(PLATES + walls + shape)
     s = engine.particles
-    spacing = case.derived.walls.spacing
-    walls_x = s.x[s.kind == WALL]
-    assert cKDTree(walls_x).query(walls_x, k=2)[0][:, 1].min() >= 0.5 * spacing - 1e-12
-    fluid = s.x[s.kind == 0]
     for k, baffle in enumerate(case.baffle):
         boxes = baffle_boxes_3d(baffle, engine.tank)
         mine = s.x[(s.kind == WALL) & (s.body == k + 1)]
@@ -255,18 +261,11 @@ def test_3d_arrow_and_polyline_baffles_are_their_2d_outlines_extruded(shape):
     plane and inside the tank, none closer than half a spacing to another wall particle, no
     fluid inside either outline, fluid on both sides of the arrow's stem and above its head,
     and each baffle is a body of forces.csv."""
-    from scipy.spatial import cKDTree
-
     from sloshsph.geometry import Tank, baffle_solids_3d
     from sloshsph.probes import ForceSet
 
-    case = resolve_case("hydrostatic-3d", SHAPED + ["particles.dx=0.01"] + shape)
-    engine = Engine(case)
+    case, engine, fluid = _built_apart(SHAPED + ["particles.dx=0.01"] + shape)
     s = engine.particles
-    spacing = case.derived.walls.spacing
-    walls_x = s.x[s.kind == WALL]
-    assert cKDTree(walls_x).query(walls_x, k=2)[0][:, 1].min() >= 0.5 * spacing - 1e-12
-    fluid = s.x[s.kind == 0]
     planes = [(0, 2), (1, 2)]  # the arrow's outline in x–z, the polyline's in y–z
     for k, baffle in enumerate(case.baffle):
         (solid,) = baffle_solids_3d(baffle, engine.tank)
