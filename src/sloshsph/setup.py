@@ -138,7 +138,7 @@ def derive(case: config.Case) -> Parameters:
     h = case.sph.h_factor * dx
     treatment = BOUNDARIES[case.sph.boundary]
     walls = treatment.placement(dx, h, case.particles, case.sph)
-    law = treatment.law(WallScales(dx, c0, case.fluid.viscosity), walls, case.sph)
+    law = treatment.law(WallScales(dx, c0, case.fluid.viscosity, dim), walls, case.sph)
     pivot = case.motion.pivot
     if pivot == "auto":
         mid = 0.5 * (tank.lower + tank.upper)

@@ -13,9 +13,10 @@ velocity scale ``U = c0/10`` (the maximum flow speed the sound speed was chosen 
 Monaghan 1994), the cell Reynolds number ``Re_dx = U·dx/ν`` (see
 :meth:`sloshsph.boundaries.treatment.WallScales.load_scale`; it matters only for creeping
 flows) and ``r0`` from :func:`~sloshsph.boundaries.treatment.default_cutoff` (dx/2 for the
-thesis' virtual particles).  ``k_c`` (``sph.coulomb.strength``) is then dimensionless, and the
-gap at which one wall particle holds a given pressure is the same fraction of dx at every
-resolution and scale.  The particles' pressure is extrapolated from the fluid unless
+thesis' virtual particles; 0.75·Δx_vp in 2D and 0.884·Δx_vp in 3D for walls with a pressure,
+so that the widest opening of the wall lattice has the same barrier k_c·U² in both).  ``k_c``
+(``sph.coulomb.strength``) is then dimensionless, and the gap at which one wall particle holds
+a given pressure is the same fraction of dx at every resolution and scale.  The particles' pressure is extrapolated from the fluid unless
 ``sph.wall_pressure = "zero"`` (the thesis' virtual particles).
 """
 
@@ -57,7 +58,7 @@ class Options(Section):
     charge_wall: float = Field(5.0, gt=0, description="charge q_w of wall particles [-] (thesis: 5)")
     cutoff: Union[Auto, Positive] = Field(
         "auto", description='cut-off distance r0 [m]; "auto": dx/2 for zero-pressure walls (the thesis), '
-        "0.75·Δx_vp for walls with a pressure")
+        "0.75·Δx_vp (2D) or 0.884·Δx_vp (3D) for walls with a pressure")
 
 
 class Coulomb(WallTreatment):
@@ -67,7 +68,7 @@ class Coulomb(WallTreatment):
 
     def law(self, scales, placement, sph) -> CoulombLaw:
         cfg = getattr(sph, self.name)
-        r0 = cutoff(self, cfg, scales.dx, placement, sph)
+        r0 = cutoff(self, cfg, scales.dx, placement, sph, scales.dim)  # 3D: r0 covers the lattice's square holes
         if cfg.constant == "auto":
             kqq = cfg.strength * scales.load_scale() * r0
         else:

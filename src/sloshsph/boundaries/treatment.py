@@ -22,6 +22,7 @@ in :mod:`sloshsph.boundaries` (or, from outside the package, by
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -49,11 +50,12 @@ class WallScales:
     """The case's scales a treatment's law is sized by (from :mod:`sloshsph.setup`).
 
     dx : fluid particle spacing [m];  sound_speed : c0 [m/s];  viscosity : ν [m²/s] (the
-    fluid's, whether or not the laminar term is on)."""
+    fluid's, whether or not the laminar term is on);  dim : the case's dimension (2 or 3)."""
 
     dx: float
     sound_speed: float
     viscosity: float
+    dim: int = 2
 
     def load_scale(self) -> float:
         """Squared velocity scale [m²/s²] the repulsive walls are sized by.
@@ -121,7 +123,8 @@ class WallTreatment:
         return WallPlacement(spacing, layers, 0.5 * spacing if pressure else 0.0, h)
 
     def law(self, scales: WallScales, placement: WallPlacement, sph) -> NamedTuple:
-        """The repulsive force's constants (their type selects s(r)); none by default."""
+        """The repulsive force's constants (their type selects s(r)), for the dimension
+        ``scales.dim``; none by default."""
         return NoRepulsion()
 
     def prepare(self, particles, wall_acc, v_visc, grid, kernel_id: int, support: float, symmetrize_max: bool,
@@ -137,20 +140,33 @@ class WallTreatment:
                                   kernel_id, support, symmetrize_max, gravity, *eos)
 
 
-def cutoff(treatment: WallTreatment, cfg, dx: float, placement: WallPlacement, sph) -> float:
-    """r0 [m] of a repulsive wall: its options' ``cutoff``, or :func:`default_cutoff`."""
-    return default_cutoff(treatment, dx, placement, sph) if cfg.cutoff == "auto" else float(cfg.cutoff)
+def cutoff(treatment: WallTreatment, cfg, dx: float, placement: WallPlacement, sph, dim: int = 2) -> float:
+    """r0 [m] of a repulsive wall in ``dim`` dimensions: its options' ``cutoff``, or
+    :func:`default_cutoff`."""
+    return default_cutoff(treatment, dx, placement, sph, dim) if cfg.cutoff == "auto" else float(cfg.cutoff)
 
 
-def default_cutoff(treatment: WallTreatment, dx: float, placement: WallPlacement, sph) -> float:
-    """r0 [m] of a repulsive wall when ``cutoff = "auto"``.
+def default_cutoff(treatment: WallTreatment, dx: float, placement: WallPlacement, sph, dim: int = 2) -> float:
+    """r0 [m] of a repulsive wall when ``cutoff = "auto"``, in ``dim`` dimensions.
 
     Zero-pressure virtual particles (the thesis): r0 = dx/2, the initial fluid–wall distance
-    (the thesis used 5 mm at dx ≈ 10 mm).  Walls with a pressure: r0 = 0.75·Δx_vp — the fluid
-    starts Δx_vp from the first layer (no force at rest), while a particle squeezed between
-    two wall particles (Δx_vp/2 from each) still meets the repulsion: with r0 = Δx_vp/2 that
-    gap had no barrier and a Kishev impact pushed one particle through.
+    (the thesis used 5 mm at dx ≈ 10 mm).  Walls with a pressure: r0 = 0.75·Δx_vp in 2D — the
+    fluid starts Δx_vp from the first layer (no force at rest), while a particle squeezed
+    between two wall particles (Δx_vp/2 from each) still meets the repulsion: with
+    r0 = Δx_vp/2 that gap had no barrier and a Kishev impact pushed one particle through.
+
+    In 3D the widest opening of the square wall lattice is the centre of a cell, a = Δx_vp/√2
+    from its four corner particles, and 0.75·Δx_vp barely reaches it: the energy a particle
+    needs to pass the centre of the hole, n·K·q_f·q_w·(1/a − 1/r0) for the n = 2^(d−1) particles
+    around the opening (inverse-square law, the potential K·q_f·q_w/r cut at r0), was 4.1 times
+    less than through the 2D gap, and Koshizuka's column in a box 8 particles thin leaked two
+    particles through the end wall.  So r0 = (1 + 2^(1−d))·a_d with a_d = Δx_vp·√(d−1)/2, the
+    rule that gives 0.75·Δx_vp in 2D: with K·q_f·q_w = k_c·U²·r0 (:mod:`sloshsph.boundaries.coulomb`)
+    the barrier is n·k_c·U²·(r0/a − 1) = k_c·U² in 2D and in 3D; in 3D r0 = 0.884·Δx_vp, still
+    short of the fluid at rest (Δx_vp from the first layer).
     """
     if treatment.has_pressure(sph):
+        if dim == 3:
+            return 1.25 * math.sqrt(0.5) * placement.spacing  # (1 + 1/4)·Δx_vp/√2
         return 0.75 * placement.spacing
     return 0.5 * dx
