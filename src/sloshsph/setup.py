@@ -562,10 +562,15 @@ def estimate(case: Case, threads: int) -> Estimate:
     dx = case.particles.dx
     spacing = d.walls.spacing
     if d.dim == 3:
-        # the fill blocks' volume inside the tank's box over dx³; the wall shell laid out and counted
+        # the fill blocks' volume over dx³ — a layer by depth, the tank's volume below its level
+        # (the curved tanks' own); a box, its part inside the tank's box — less the solids'; the
+        # wall shell laid out and counted
         size = tank.upper
         volume = 0.0
-        for box in d.fill_boxes:
+        for block, box in zip(case.fill, d.fill_boxes):
+            if block.depth is not None:
+                volume += tank.volume_below(float(box[5]))
+                continue
             extent = [max(0.0, min(box[2 * a + 1], size[a]) - max(box[2 * a], 0.0)) for a in range(3)]
             volume += extent[0] * extent[1] * extent[2]
         pieces = solids(case)  # less the baffles' and obstacles' volume in the blocks

@@ -281,13 +281,14 @@ def test_3d_arrow_and_polyline_baffles_are_their_2d_outlines_extruded(shape):
     assert np.any((np.abs(fluid[:, 0] - 0.2) < 0.01) & (fluid[:, 2] > engine.tank.lower[2] + 0.16))
     names = ForceSet(engine).names
     assert "baffle0_fx" in names and "baffle1_fy" in names
-    if not shape:
-        # the run estimate counts the blocks' fluid less the baffles' volume: within 3 % (measured
-        # 15 457 against 15 120 built, which also leaves out the fluid within 0.4·dx of a
-        # solid; without the baffles' volume it said 16 000, 5.8 % high)
-        from sloshsph.setup import estimate
+    # the run estimate counts the blocks' fluid less the baffles' volume: in the box within 3 %
+    # (measured 15 457 against 15 120 built, which also leaves out the fluid within 0.4·dx of a
+    # solid; without the baffles' volume it said 16 000, 5.8 % high); in the cylinder, whose
+    # layer it takes as the tank's volume below the level, within 10 % (the lattice leaves out
+    # more along the curved wall: measured 19 211 against 18 300, 5 %)
+    from sloshsph.setup import estimate
 
-        assert estimate(case, 2).fluid == pytest.approx(len(fluid), rel=0.03)
+    assert estimate(case, 2).fluid == pytest.approx(len(fluid), rel=0.10 if shape else 0.03)
 
 
 @pytest.mark.parametrize("override,key", [
