@@ -316,8 +316,8 @@ def check_openings(case: Case, index: int, baffle) -> None:
 
 def check_geometry_3d(case: Case, tank) -> None:
     """:func:`check_geometry` of a 3D tank: the size, the plate baffles and obstacles, the fill
-    blocks, the probes, and what 3D does not have yet (a sliding lid, shifting, the
-    renormalised corrections) refused by name."""
+    blocks, the probes, and what 3D does not have yet (a sliding lid, the renormalised
+    corrections) refused by name."""
     size = tank.upper - tank.lower
     dx = case.particles.dx
     if dx >= float(np.min(size)):
@@ -354,8 +354,6 @@ def check_geometry_3d(case: Case, tank) -> None:
                             f"0..{size[2]:g} m)")
     if case.tank.lid_velocity:
         raise CaseError("tank.lid_velocity: a sliding lid is 2D only")
-    if case.sph.shifting.type != "none":
-        raise CaseError("sph.shifting.type: particle shifting is 2D only for now")
     if case.sph.density_diffusion.type == "antuono":
         raise CaseError('sph.density_diffusion.type: "antuono" (renormalised gradient) is 2D only for now; '
                         'use "fourtakas" or "molteni"')

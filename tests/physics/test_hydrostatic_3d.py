@@ -19,6 +19,7 @@ TREATMENTS = {
     "dynamic": ["sph.boundary='dynamic'"],
     "adami": ["sph.boundary='adami'"],
     "zero_pressure": ["sph.wall_pressure='zero'"],  # the thesis' walls: the Coulomb force alone
+    "coulomb+delta_plus": ["sph.shifting.type='delta_plus'"],  # shifting must leave the column at rest
 }
 
 

@@ -127,3 +127,40 @@ def test_shifting_changes_the_drift_only():
     assert 0.0 < size.max() * e.time_step() < 0.01 * case.particles.dx
     assert np.all(size[lam[fluid] < 0.55] == 0.0) and np.any(lam[fluid] < 0.55)
     assert res.summary["leaked_particles"] == 0
+
+
+def test_the_3d_surface_eigenvalue_is_the_smallest_of_the_symmetrised_matrix():
+    """λ in 3D (Marrone et al. 2010 with the 3×3 L_i): the closed form against NumPy's
+    symmetric eigensolver on random matrices, symmetrised as L_i is, to 1e-7 of the largest
+    entry: the arccosine loses digits where two eigenvalues nearly meet (its argument near ±1:
+    an error ~sqrt(ε) there, measured 1.0e-9), far below the 0.55 and 0.9 thresholds' needs."""
+    from sloshsph.physics.shifting import _min_eigenvalue_3
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        a = rng.normal(size=(3, 3))
+        if rng.random() < 0.2:
+            a = np.diag(rng.normal(size=3))  # the degenerate branches: diagonal, repeated
+            a[1, 1] = a[0, 0]
+        expected = np.linalg.eigvalsh(0.5 * (a + a.T))[0]
+        assert _min_eigenvalue_3(*a.ravel()) == pytest.approx(expected, abs=1e-7 * max(1.0, np.abs(a).max()))
+
+
+@pytest.mark.parametrize("law", [SHIFT_LIND, SHIFT_DELTA_PLUS])
+def test_a_uniform_3d_lattice_is_not_shifted_and_its_surface_is_found(law):
+    """The 2D lattice check in 3D: a 14³ block is a fixed point (round-off), λ ≈ 1 inside
+    (within 0.02, as in 2D) and λ < 0.55 on its top face."""
+    g = DX * (np.arange(14) + 0.5)
+    x = np.column_stack([a.ravel() for a in np.meshgrid(g, g, g, indexing="ij")])
+    n = len(x)
+    v = np.zeros((n, 3)) + [1.0, 0.0, 0.0]
+    m, rho, h = np.full(n, 1000.0 * DX ** 3), np.full(n, 1000.0), np.full(n, H)
+    grid = CellGrid.covering(x.min(0) - 0.05, x.max(0) + 0.05, SUPPORT * H, n)
+    grid.build(x)
+    out, lam = np.zeros((n, 3)), np.zeros(n)
+    add_shifting(x, v, m, rho, h, np.full(n, FLUID, np.int8), grid, KID, SUPPORT, DX, law, 1.0, out, lam)
+    inner = np.all((x > 4 * DX) & (x < 10 * DX), axis=1)
+    assert np.max(np.abs(out[inner])) < 1e-9 * 4 * H / H
+    assert np.all(np.abs(lam[inner] - 1.0) < 0.02), (lam[inner].min(), lam[inner].max())
+    top = (x[:, 2] > 13 * DX) & np.all((x[:, :2] > 4 * DX) & (x[:, :2] < 10 * DX), axis=1)
+    assert np.all(lam[top] < 0.55), lam[top].max()

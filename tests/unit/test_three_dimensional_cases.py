@@ -132,7 +132,6 @@ def test_a_pitching_tank_carries_its_walls_and_probes():
     ("fluid.gravity=[0.0, -9.81]", "fluid.gravity"),
     ("motion.pivot=[0.1, 0.0]", "motion.pivot"),
     ("tank.breadth=0.001", "particles.dx"),
-    ("sph.shifting.type='delta_plus'", "sph.shifting.type"),
     ("sph.density_diffusion.type='antuono'", "sph.density_diffusion.type"),
     ("sph.kernel_gradient_correction='consistent'", "sph.kernel_gradient_correction"),
 ])

@@ -27,7 +27,7 @@ concentration gradient).  The sums run over fluid and wall particles alike.
 The neighbour traversal is the grid's own dimension's (:func:`sloshsph.neighbors.block_slice`).
 
 Free surface (Marrone, Colagrossi, Le Touzé & Graziani 2010, J. Comput. Phys. 229:3652-3663):
-λ_i, the smallest eigenvalue of L_i = Σ_j V_j (x_j − x_i) ⊗ ∇_i W_ij, is ≈ 1 inside the
+λ_i, the smallest eigenvalue of L_i = Σ_j V_j (x_j − x_i) ⊗ ∇_i W_ij (2×2, or 3×3 in 3D), is ≈ 1 inside the
 liquid and falls towards 0.5 and below on the surface, where half the kernel is empty.  With
 the thresholds of Sun et al. (2017): λ_i < 0.55 a surface particle is not shifted; for
 0.55 ≤ λ_i < 0.9 (near the surface) only the tangential part is kept, δu − (δu·n)n, with
@@ -69,6 +69,26 @@ def _min_eigenvalue(a, b, c, d):
     return mean - math.sqrt(half * half + off * off)
 
 
+@njit(cache=True, inline="always")
+def _min_eigenvalue_3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
+    """Smallest eigenvalue of the symmetrised 3×3 matrix [[a00, a01, a02], …]: the closed form of
+    a real symmetric matrix's eigenvalues, A = q·I + p·B with det(B)/2 = cos 3φ (Smith 1961,
+    Commun. ACM 4:168)."""
+    b01, b02, b12 = 0.5 * (a01 + a10), 0.5 * (a02 + a20), 0.5 * (a12 + a21)
+    q = (a00 + a11 + a22) / 3.0
+    off = b01 * b01 + b02 * b02 + b12 * b12
+    c00, c11, c22 = a00 - q, a11 - q, a22 - q
+    p2 = (c00 * c00 + c11 * c11 + c22 * c22 + 2.0 * off) / 6.0
+    if p2 <= 0.0:
+        return q
+    p = math.sqrt(p2)
+    det = (c00 * (c11 * c22 - b12 * b12) - b01 * (b01 * c22 - b12 * b02) + b02 * (b01 * b12 - c11 * b02))
+    half = 0.5 * det / (p2 * p)
+    half = min(1.0, max(-1.0, half))
+    phi = math.acos(half) / 3.0
+    return q + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
+
+
 @njit(cache=True, error_model="numpy", fastmath=True)
 def _particle(i, x, vol, h, kind, cell_of, cell_start, order, like, reach, kid, support, inv_w_dx, uniform):
     """(∇C_i with the anti-clumping weight, the plain ∇C_i, the wall direction n_w, λ_i) of
@@ -85,6 +105,7 @@ def _particle(i, x, vol, h, kind, cell_of, cell_start, order, like, reach, kid, 
     l01 = 0.0
     l10 = 0.0
     l11 = 0.0
+    l02 = l12 = l20 = l21 = l22 = 0.0  # 3D only
     for part in range(block_slices(like, reach)):
         start, stop = block_slice(cell_of[i], part, like, cell_start, reach)
         for k in range(start, stop):
@@ -115,6 +136,14 @@ def _particle(i, x, vol, h, kind, cell_of, cell_start, order, like, reach, kid, 
             l01 -= xij[0] * g[1]
             l10 -= xij[1] * g[0]
             l11 -= xij[1] * g[1]
+            if dim == 3:
+                l02 -= xij[0] * g[2]
+                l12 -= xij[1] * g[2]
+                l20 -= xij[2] * g[0]
+                l21 -= xij[2] * g[1]
+                l22 -= xij[2] * g[2]
+    if dim == 3:
+        return grad_w, grad, wall, _min_eigenvalue_3(l00, l01, l02, l10, l11, l12, l20, l21, l22)
     return grad_w, grad, wall, _min_eigenvalue(l00, l01, l10, l11)
 
 
@@ -160,6 +189,8 @@ def _prepare(v, m, rho, kind, vol):
     for i in range(n):
         if kind[i] == FLUID:
             s = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1]
+            if v.shape[1] == 3:
+                s += v[i, 2] * v[i, 2]
             if s > u2:
                 u2 = s
     return math.sqrt(u2)
