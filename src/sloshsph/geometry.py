@@ -444,10 +444,9 @@ class PrismSolid:
         if self.axis == 0:
             return self.outline.copy() if self.span[0] <= y <= self.span[1] else None
         # a longitudinal baffle cut across its outline at u = y: the z range it fills there
-        crossings = self._solid._crossings(y) if self.lower[1] <= y <= self.upper[1] else np.zeros(0)
-        if len(crossings) < 2:
+        if not self.lower[1] <= y <= self.upper[1]:
             return None
-        z0, z1 = float(np.min(crossings)), float(np.max(crossings))
+        z0, z1 = self._solid.floor_at(y), self._solid.roof_at(y)
         (x0, x1) = self.span
         return np.array([[x0, z0], [x1, z0], [x1, z1], [x0, z1]])
 

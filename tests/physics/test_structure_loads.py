@@ -107,35 +107,30 @@ def test_the_liquid_load_on_an_accelerated_tank_is_its_shifted_weights(tmp_path)
     assert mz == pytest.approx(expected, rel=0.02), f"{mz:.4g} against {expected:.4g} N·m/m"
 
 
-def test_a_coupled_run_resumed_ends_as_a_run_straight_through(tmp_path):
-    """tld-sway, coarse: 0.15 s, then --resume to 0.3 s, against 0.3 s at once — the
-    structure's state and the grid that follows the tank are in the checkpoint: the same
-    motion.csv, probes.csv and summary to the last bit."""
-    base = ["tld-sway", "--dx", "0.005", "-q",
-            "--set", "output.snapshots=false", "--set", "output.plots=false", "--set", "output.report=false",
-            "--set", "motion.structure.sway.initial=0.04"]
-    ext, straight = split_and_straight(tmp_path, base, 0.15, 0.3)
-    for name in ("motion.csv", "probes.csv", "forces.csv"):
-        assert (ext / name).read_text() == (straight / name).read_text(), name
+RESUMED = {  # case, its coarse set-up, split and end [s], the released start (x[, y]) [m]
+    "tld-sway": (["--dx", "0.005", "--set", "motion.structure.sway.initial=0.04"], 0.15, 0.3, [0.04]),
+    "tld-sway-3d": (["--dx", "0.01", "--set", "output.vtk=false"], 0.1, 0.2, [0.01, 0.005]),
+}
+
+
+@pytest.mark.parametrize("name", list(RESUMED))
+def test_a_coupled_run_resumed_ends_as_a_run_straight_through(tmp_path, name):
+    """tld-sway (2D) and tld-sway-3d (surge and sway), coarse: stopped half way, then --resume
+    to the end, against the end at once — the structure's state and the grid that follows the
+    tank are in the checkpoint: the same motion.csv, probes.csv, forces.csv and summary to the
+    last bit, and the structure released from its start and moving."""
+    options, split, end, start = RESUMED[name]
+    base = [name, *options, "-q", "--set", "output.snapshots=false", "--set", "output.plots=false",
+            "--set", "output.report=false"]
+    ext, straight = split_and_straight(tmp_path, base, split, end)
+    for file in ("motion.csv", "probes.csv", "forces.csv"):
+        assert (ext / file).read_text() == (straight / file).read_text(), file
     resumed = json.loads((ext / "summary.json").read_text())
     ref = json.loads((straight / "summary.json").read_text())
     assert resumed["steps"] == ref["steps"] and resumed["max_abs_x"] == ref["max_abs_x"]
-    x = np.loadtxt(straight / "motion.csv", delimiter=",", skiprows=1)[:, 1]
-    assert x[0] == 0.04 and x.min() < 0.0  # it moved: released from 40 mm, through 0 by 0.3 s
-
-
-def test_a_3d_coupled_run_resumed_ends_as_a_run_straight_through(tmp_path):
-    """tld-sway-3d, coarse (dx = 10 mm): 0.1 s, then --resume to 0.2 s, against 0.2 s at once —
-    the six-DOF state and the grid that follows the tank in the checkpoint: the same
-    motion.csv, probes.csv and forces.csv to the last bit."""
-    base = ["tld-sway-3d", "--dx", "0.01", "-q",
-            "--set", "output.snapshots=false", "--set", "output.plots=false", "--set", "output.report=false",
-            "--set", "output.vtk=false"]
-    ext, straight = split_and_straight(tmp_path, base, 0.1, 0.2)
-    for name in ("motion.csv", "probes.csv", "forces.csv"):
-        assert (ext / name).read_text() == (straight / name).read_text(), name
     motion = np.loadtxt(straight / "motion.csv", delimiter=",", skiprows=1)
-    assert motion[0, 1:3].tolist() == [0.01, 0.005] and motion[-1, 1] < 0.009  # released, moving
+    assert motion[0, 1:1 + len(start)].tolist() == start
+    assert motion[:, 1].min() < 0.0 if name == "tld-sway" else motion[-1, 1] < 0.9 * start[0]  # it moved
 
 
 def test_a_tld_study_reads_the_structure_response(tmp_path):

@@ -16,7 +16,8 @@ flows) and ``r0`` from :func:`~sloshsph.boundaries.treatment.default_cutoff` (dx
 thesis' virtual particles; 0.75·Δx_vp in 2D and 0.884·Δx_vp in 3D for walls with a pressure,
 so that the widest opening of the wall lattice has the same barrier k_c·U² in both).  ``k_c``
 (``sph.coulomb.strength``) is then dimensionless, and the gap at which one wall particle holds
-a given pressure is the same fraction of dx at every resolution and scale.  The particles' pressure is extrapolated from the fluid unless
+a given pressure is the same fraction of dx at every resolution and scale.  The particles'
+pressure is extrapolated from the fluid unless
 ``sph.wall_pressure = "zero"`` (the thesis' virtual particles).
 """
 

@@ -166,7 +166,6 @@ def default_cutoff(treatment: WallTreatment, dx: float, placement: WallPlacement
     short of the fluid at rest (Δx_vp from the first layer).
     """
     if treatment.has_pressure(sph):
-        if dim == 3:
-            return 1.25 * math.sqrt(0.5) * placement.spacing  # (1 + 1/4)·Δx_vp/√2
-        return 0.75 * placement.spacing
+        opening = placement.spacing * math.sqrt(dim - 1) / 2.0  # a_d: the widest opening's half-width
+        return (1.0 + 2.0 ** (1 - dim)) * opening  # 2D: exactly 0.75·Δx_vp
     return 0.5 * dx
