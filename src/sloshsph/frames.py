@@ -97,17 +97,28 @@ def euler_pose(angles, rates, accels) -> tuple[np.ndarray, np.ndarray, np.ndarra
     ``accels``: R = Rz(ψ)·Ry(θ)·Rx(φ) and the angular velocity and acceleration of the module
     docstring, in the laboratory frame."""
     (phi, theta, psi), (dphi, dtheta, dpsi), (ddphi, ddtheta, ddpsi) = angles, rates, accels
-    rz = axis_rotation(2, math.cos(psi), math.sin(psi))
-    ry = axis_rotation(1, math.cos(theta), math.sin(theta))
-    rx = axis_rotation(0, math.cos(phi), math.sin(phi))
-    rzy = rz @ ry
-    ez = np.array([0.0, 0.0, 1.0])
-    e_pitch = rz[:, 1]  # Rz·ŷ
-    e_roll = rzy[:, 0]  # Rz·Ry·x̂
+    rzy, rx, (e_roll, e_pitch, ez) = _euler_factors(phi, theta, psi)
     w = dpsi * ez + dtheta * e_pitch + dphi * e_roll
     wdot = (ddpsi * ez + ddtheta * e_pitch + ddphi * e_roll + dtheta * np.cross(dpsi * ez, e_pitch)
             + dphi * np.cross(dpsi * ez + dtheta * e_pitch, e_roll))
     return rzy @ rx, w, wdot
+
+
+def euler_axes(angles) -> tuple[np.ndarray, np.ndarray]:
+    """(R, J) of the roll, pitch, yaw ``angles`` [rad]: the rotation R = Rz(ψ)·Ry(θ)·Rx(φ) and
+    the (3, 3) matrix J whose columns are the axes the three angles turn about, in the
+    laboratory frame, (Rz·Ry·x̂, Rz·ŷ, ẑ): ω = J·(φ', θ', ψ') (module docstring)."""
+    rzy, rx, axes = _euler_factors(*angles)
+    return rzy @ rx, np.column_stack(axes)
+
+
+def _euler_factors(phi, theta, psi):
+    """Rz·Ry, Rx and the three angles' axes (Rz·Ry·x̂, Rz·ŷ, ẑ) of :func:`euler_pose`."""
+    rz = axis_rotation(2, math.cos(psi), math.sin(psi))
+    ry = axis_rotation(1, math.cos(theta), math.sin(theta))
+    rx = axis_rotation(0, math.cos(phi), math.sin(phi))
+    rzy = rz @ ry
+    return rzy, rx, (rzy[:, 0], rz[:, 1], np.array([0.0, 0.0, 1.0]))
 
 
 def axis_rotation(axis: int, c: float, s: float) -> np.ndarray:

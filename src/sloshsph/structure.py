@@ -7,11 +7,12 @@ the tank-frame origin [m], roll θ about the pivot ``motion.pivot`` [rad, counte
 positive, as every motion of :mod:`sloshsph.motion`].  In 3D it has up to six, named as the
 prescribed ``six_dof`` motion names them (z up): q = (x, y, z, φ, θ, ψ), surge x, sway y and
 heave z [m], and roll φ about x, pitch θ about y and yaw ψ about z through the pivot [rad,
-right-handed: a positive pitch lowers the +x end] — any translations with at most one of the
-rotations, whose axis then stays fixed (its equation is the 2D roll's about that axis; with two
-rotations the moments about the laboratory's axes would no longer drive the Euler angles one
-by one).  Moving masses and ``width`` are 2D only: a 3D tank's loads are its own, in N and
-N·m.  Each DOF that the case gives
+right-handed: a positive pitch lowers the +x end; composed as :mod:`sloshsph.frames` states,
+R = Rz(ψ)·Ry(θ)·Rx(φ)].  With one rotation its axis stays fixed and its equation is the 2D
+roll's about that axis.  With two or three the tank turns as one rigid body about the pivot
+(below, "Turning about two or three axes").  ``width`` is 2D only: a 3D tank's loads are its
+own, in N and N·m.  Moving masses ride on a structure with one rotation.  Each DOF that the
+case gives
 (``[motion.structure.sway]``, ``.heave``, ``.roll``) obeys a one-degree-of-freedom equation
 with the liquid's load as the coupling (the structure's own mass is lumped at the pivot: the
 DOFs are coupled through the liquid and, for roll, through the moving masses)::
@@ -39,7 +40,35 @@ DOFs are coupled through the liquid and, for roll, through the moving masses)::
             masses m_k sliding on a rail along the tank's x axis through the pivot at ξ_k(t).
             3D roll and pitch: g·S_G·sin θ (the weight M·g at the height S_G/M above the pivot
             turned by θ about a horizontal axis has the moment M·g·(S_G/M)·sin θ about it, of
-            the rotation's sign); yaw: 0 (no static moment about the vertical).
+            the rotation's sign); yaw: 0 (no static moment about the vertical).  3D moving
+            masses ride on a rail through the pivot across the rotation's axis: along the
+            tank's y for roll (a mass at ξ rises by ξ·sin φ: − Σ m_k·g·ξ_k·cos φ, as in 2D),
+            along x for pitch and yaw (a positive pitch lowers +x: + Σ m_k·g·ξ_k·cos θ; yaw:
+            no weight term); the inertia and the 2·m·ξ·ξ'·θ' term as in 2D.
+
+Turning about two or three axes (3D).  The rotations are then not independent: the tank is one
+rigid body, its principal axes of inertia the tank's x, y, z through the pivot, with the
+moments of inertia I_b = diag(I_x, I_y, I_z) — each rotational DOF's ``inertia`` and, with two
+rotations, ``held_inertia`` about the third axis (held at 0, it enters the others' equations
+once the tank has turned: a rolled tank's inertia about the pitch axis is
+I_y·cos²φ + I_z·sin²φ).  With the Euler angles q_r = (φ, θ, ψ) as generalised coordinates,
+ω = J(q_r)·q_r' (J's columns the axes the angles turn about, :func:`sloshsph.frames.euler_axes`)
+and the inertia in the laboratory frame I = R·I_b·Rᵀ, Euler's equations d(I·ω)/dt = M projected
+on the free angles' axes (Lagrange's equations of T = ½ ωᵀ·I·ω; Goldstein, Classical Mechanics,
+ch. 4–5) give, for the free angles A::
+
+    (J_Aᵀ·I·J_A)·q_A'' = J_Aᵀ·M − J_Aᵀ·(I·J'·q' + ω × I·ω) + Q_A
+
+    M       the liquid's moment (Mx, My, Mz) about the pivot on the tank and its baffles
+    J'·q'   the part of dω/dt that the rates alone give (dω/dt = J·q'' + J'·q')
+    Q_A     each angle's own terms of the equation above, as generalised forces: springs,
+            dampers, friction, the ``load`` law and the weight's −∂V/∂q with
+            V = g·S_G·(R₃₃ − 1), R₃₃ = cos θ·cos φ (the centre of gravity S_G/M above the pivot
+            along the tank's z): g·S_G·cos θ·sin φ on roll, g·S_G·sin θ·cos φ on pitch.  One
+            centre of gravity: the rotations given a static moment share it.
+
+With one angle free this is its own equation above, M's component along the fixed axis.  A
+held angle (``release`` not yet reached) is not free: its hold's rate enters ω and J'·q'.
 
 The roll equation with one moving mass is the analytical model of SPHERIC benchmark 9
 (Souto-Iglesias & Botia-Vera; Bulian, Souto-Iglesias, Delorme & Botia-Vera 2010, J. Hydraulic
@@ -69,7 +98,7 @@ from numba import njit
 from pydantic import Field
 
 from .errors import CaseError
-from .frames import Kinematics
+from .frames import Kinematics, euler_axes, euler_pose
 from .motion import MOTIONS, Motion, ramped_sine, read_table
 from .options import Section
 from .state import FLUID
@@ -121,7 +150,8 @@ class DofOptions(Section):
 
 
 class MovingMassOptions(Section):
-    """A mass sliding on a rail along the tank's x axis through the pivot (roll only)."""
+    """A mass sliding on a rail through the pivot: along the tank's x axis in 2D (roll) and in 3D
+    for pitch or yaw, along y for a 3D roll."""
 
     mass: float = Field(..., gt=0, description="mass [kg]")
     position: LawOptions = Field(default_factory=LawOptions, description="ξ(t) along the rail from the pivot [m]")
@@ -141,7 +171,11 @@ class StructureOptions(Section):
                                            "(absent: held at 0)")
     yaw: Union[DofOptions, None] = Field(None, description="3D: the yaw DOF about z through motion.pivot "
                                          "(absent: held at 0)")
-    moving_mass: list[MovingMassOptions] = Field(default_factory=list, description="masses on a rail (roll)")
+    moving_mass: list[MovingMassOptions] = Field(default_factory=list, description="masses on a rail (roll; 3D: "
+                                                 "the one rotation)")
+    held_inertia: float = Field(0.0, ge=0, description="3D with two rotations: the moment of inertia about the "
+                                "pivot of the third, held axis [kg·m²] (it enters the other two's equations "
+                                "once the tank has turned)")
 
 
 # --------------------------------------------------------------------------------------------
@@ -260,12 +294,20 @@ class Structure(Motion):
             if cfg.width != 1.0:
                 raise CaseError("motion.structure.width: a 3D tank's loads are its own (N, N·m); width is the "
                                 "depth of a 2D tank, drop it")
-            if cfg.moving_mass:
-                raise CaseError("motion.structure.moving_mass: moving masses are 2D only for now")
             turning = [name for name in DOFS_3D[3:] if getattr(cfg, name) is not None]
-            if len(turning) > 1:
-                raise CaseError(f"motion.structure.{turning[1]}: a 3D structure turns about one axis at most "
-                                f"(it has {' and '.join(turning)}); keep one rotation")
+            if len(turning) == 2 and cfg.held_inertia <= 0.0:
+                held = next(name for name in DOFS_3D[3:] if name not in turning)
+                raise CaseError(f"motion.structure.held_inertia: a structure turning about {turning[0]} and "
+                                f"{turning[1]} needs its moment of inertia about the {held} axis (> 0 kg·m²): "
+                                "it enters their equations once the tank has turned")
+            if len(turning) != 2 and cfg.held_inertia:
+                raise CaseError("motion.structure.held_inertia: only a structure turning about two axes holds "
+                                f"a third (it turns about {len(turning)}); drop it")
+            shared = {name: getattr(cfg, name).static_moment for name in turning if name != "yaw"}
+            if len(turning) > 1 and len(set(shared.values())) > 1:
+                raise CaseError(f"motion.structure.{'/'.join(shared)}.static_moment: a structure turning about "
+                                f"two axes has one centre of gravity; give them the same static moment "
+                                f"(they are {', '.join(f'{v:g}' for v in shared.values())} kg·m)")
         self.dofs: list[Dof] = []
         for axis, name in enumerate(names):
             options = getattr(cfg, name)
@@ -275,14 +317,29 @@ class Structure(Motion):
             listed = ", ".join(f"[motion.structure.{name}]" for name in names)
             raise CaseError(f"motion.structure: a structure needs at least one DOF ({listed})")
         self.masses = []
+        rotations = [dof for dof in self.dofs if dof.rotational]
+        # the moving masses' weight moment per m·g·ξ·cos θ (docstring): 2D and 3D roll −1,
+        # pitch +1, yaw 0 (a rail in the horizontal plane)
+        self.rail_sign = -1.0 if dim == 2 or not rotations or rotations[0].axis == 3 else (
+            1.0 if rotations[0].axis == 4 else 0.0)
         for k, mass in enumerate(cfg.moving_mass):
-            if cfg.roll is None:
+            if dim == 2 and cfg.roll is None:
                 raise CaseError(f"motion.structure.moving_mass.{k}: moving masses act on the roll DOF; give "
                                 "[motion.structure.roll]")
+            if dim == 3 and len(rotations) != 1:
+                raise CaseError(f"motion.structure.moving_mass.{k}: moving masses ride on a structure with one "
+                                f"rotation (roll: a rail along y; pitch or yaw: along x); it has {len(rotations)}")
             if mass.position.type == "none":
                 raise CaseError(f"motion.structure.moving_mass.{k}.position: give the mass's position law")
             self.masses.append((mass.mass, Law(mass.position, source_dir, f"motion.structure.moving_mass.{k}.position")))
         self.liquid_weight = 0.0  # m_liquid·g [N], set by the engine from its particles
+        self.rigid = dim == 3 and len(rotations) > 1  # turning about two or three axes (docstring)
+        if self.rigid:
+            inertia = np.full(3, cfg.held_inertia)
+            for dof in rotations:
+                inertia[dof.axis - 3] = dof.mass
+            self.inertia = inertia  # I_b: principal moments along the tank's x, y, z [kg·m²]
+            self.s_g = rotations[0].s_g  # S_G, shared (checked above; yaw, always last, has none)
         self.q = np.zeros(len(names))
         self.qd = np.zeros(len(names))
         self.qdd = np.zeros(len(names))
@@ -332,11 +389,9 @@ class Structure(Motion):
             out = np.zeros(self.q.shape[0])
         for dof in self.dofs:
             a = dof.axis
-            b, b1, _ = dof.base.at(t)
-            rel = float(qd[a]) - b1
-            force = -dof.k * (float(q[a]) - b) - dof.c * rel + dof.load.at(t)[0] + self.width * load[a]
-            if dof.f and rel != 0.0:
-                force -= math.copysign(dof.f, rel)
+            if self.rigid and dof.rotational:
+                continue  # solved together below
+            force = self._dof_force(dof, t, q, qd, self.width * load[a])
             mass = dof.mass
             if a == self.vertical:
                 force += self.liquid_weight
@@ -348,9 +403,44 @@ class Structure(Motion):
                     for m, law in self.masses:
                         xi, xi1, _ = law.at(t)
                         mass += m * xi * xi
-                        force -= m * self.g * xi * c + 2.0 * m * xi * xi1 * omega
+                        force -= -self.rail_sign * m * self.g * xi * c + 2.0 * m * xi * xi1 * omega
             out[a] = force / mass
+        if self.rigid:
+            self._turn(t, q, qd, load, out)
         return out
+
+    @staticmethod
+    def _dof_force(dof: Dof, t: float, q, qd, coupling: float) -> float:
+        """A DOF's own terms — spring and damper to the base, the ``load`` law, friction — and
+        the ``coupling`` force or moment given."""
+        a = dof.axis
+        b, b1, _ = dof.base.at(t)
+        rel = float(qd[a]) - b1
+        force = -dof.k * (float(q[a]) - b) - dof.c * rel + dof.load.at(t)[0] + coupling
+        if dof.f and rel != 0.0:
+            force -= math.copysign(dof.f, rel)
+        return force
+
+    def _turn(self, t: float, q, qd, load, out) -> None:
+        """q'' of the rotations of a rigid structure turning about two or three axes (the
+        module docstring's Lagrange equations), into ``out[3:]``; a held angle's stays 0."""
+        angles, rates = np.asarray(q[3:6], float), np.asarray(qd[3:6], float)
+        rot, axes = euler_axes(angles)
+        _, w, wdot_rates = euler_pose(angles, rates, np.zeros(3))  # ω and J'·q'
+        inertia = rot @ np.diag(self.inertia) @ rot.T
+        free = [dof for dof in self.dofs if dof.rotational and dof.release <= t]
+        out[3:6] = 0.0
+        if not free:
+            return
+        j = axes[:, [dof.axis - 3 for dof in free]]
+        moment = np.asarray(load[3:6], float)
+        phi, theta = float(angles[0]), float(angles[1])
+        weight = self.g * self.s_g * np.array([math.cos(theta) * math.sin(phi), math.sin(theta) * math.cos(phi), 0.0])
+        own = np.array([self._dof_force(dof, t, q, qd, weight[dof.axis - 3]) for dof in free])
+        rhs = j.T @ (moment - inertia @ wdot_rates - np.cross(w, inertia @ w)) + own
+        qdd = np.linalg.solve(j.T @ inertia @ j, rhs)
+        for dof, value in zip(free, qdd):
+            out[dof.axis] = value
 
     def sample(self, t: float) -> list[float]:
         """``x, y [m], theta [deg], vx, vy [m/s], omega [deg/s]`` of the state now (motion.csv;

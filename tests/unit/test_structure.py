@@ -182,11 +182,10 @@ def test_a_2d_structure_refuses_the_3d_dofs(structure, message):
 
 
 @pytest.mark.parametrize("structure, message", [
-    ({"roll": {"inertia": 1.0}, "pitch": {"inertia": 1.0}}, "motion.structure.pitch: a 3D structure turns about one"),
     ({"yaw": {"inertia": 1.0, "static_moment": 2.0}}, "motion.structure.yaw.static_moment"),
     ({"width": 0.5, "surge": {"mass": 1.0}}, "motion.structure.width"),
-    ({"pitch": {"inertia": 1.0}, "moving_mass": [{"mass": 1.0, "position": {"type": "sinusoid", "amplitude": 0.1}}]},
-     "motion.structure.moving_mass: moving masses are 2D only"),
+    ({"surge": {"mass": 1.0}, "moving_mass": [{"mass": 1.0, "position": {"type": "sinusoid", "amplitude": 0.1}}]},
+     "motion.structure.moving_mass.0: moving masses ride on a structure with one rotation"),
     ({"surge": {"mass": 1.0, "inertia": 1.0}}, "motion.structure.surge.inertia"),
     ({}, "motion.structure: a structure needs at least one DOF"),
 ])
