@@ -246,3 +246,37 @@ def test_a_full_closed_3d_tank_surges_sways_and_heaves_as_a_rigid_mass():
     metrics = metrics_of(res, ["max_surge", "max_sway", "max_heave", "max_pitch", "max_roll"])
     assert [metrics[k] for k in ("max_surge", "max_sway", "max_heave")] == pytest.approx([x0] * 3, rel=0.02)
     assert metrics["max_pitch"] == 0.0 and metrics["max_roll"] == 0.0
+
+
+def test_a_full_closed_3d_tank_on_a_cardan_suspension_swings_as_a_point_mass():
+    """The frozen liquid of the tests above, turning about two axes at once: a closed
+    0.1 m cube filled to its roof (m_l = 1 kg) hung 0.5 m below the pivot (its centre), on a
+    roll and a pitch DOF (structure: I = 0.25 kg·m² about each, S_G = −0.5 kg·m, springs 40 and
+    20 N·m/rad; yaw held).  The liquid follows the tank: its weight and inertia are a point mass
+    at its centre, D = 0.5 m below the pivot (its own rotation's share, at most the rigid
+    m_l·(a² + b²)/12, is 0.3 % of the inertia), so each angle swings as
+    ω² = (k − g·S_G + m_l·g·D)/(I + m_l·D²) — 0.63 s and 0.81 s — from 1° (the coupling between
+    the axes is of second order in the angles).  Over 1.3 s, each within 2 % of the amplitude of
+    φ0·cos(ωt), the bar of the full-tank tests above (measured 1.27 % and 1.28 %; against the
+    periods without the liquid, 0.47 and 0.63 s, 199 % and 196 %; with its weight but not its
+    inertia 195 % and 194 %)."""
+    inertia, s_g, depth, angle = 0.25, -0.5, 0.5, 1.0
+    liquid = 1000.0 * 0.1 ** 3
+    springs = {"roll": 40.0, "pitch": 20.0}
+    dofs = {name: {"inertia": inertia, "static_moment": s_g, "stiffness": k, "initial": angle}
+            for name, k in springs.items()}
+    case = ss.load_case({"case": {"name": "cardan-full-tank"}, "time": {"end": 1.3}, "particles": {"dx": 0.0125},
+                         "tank": {"shape": "box", "width": 0.1, "breadth": 0.1, "height": 0.1, "roof": True},
+                         "fill": [{"depth": 0.1}], "fluid": {"density": 1000.0, "viscosity": 1e-6},
+                         "motion": {"type": "structure", "pivot": [0.05, 0.05, 0.05 + depth],
+                                    "structure": {**dofs, "held_inertia": inertia}},
+                         "output": {"snapshots": False, "plots": False}})
+    res = ss.run(case, progress=False)
+    assert res.particles.m[res.particles.kind == 0].sum() == pytest.approx(liquid)
+    t = res.motion["time"].to_numpy()
+    errors = {}
+    for name, k in springs.items():
+        omega = math.sqrt((k - G * s_g + liquid * G * depth) / (inertia + liquid * depth ** 2))
+        errors[name] = np.max(np.abs(res.motion[name].to_numpy() - angle * np.cos(omega * t))) / angle
+    assert max(errors.values()) < 0.02, errors
+    assert np.all(res.motion[["x", "y", "z", "yaw"]].to_numpy() == 0.0)
