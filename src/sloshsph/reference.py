@@ -15,6 +15,8 @@ Sources (see each file's header for the digitisation and units):
   T_1-94_A100mm (tuned liquid damper).
 * SPHERIC Test 10 (Souto-Iglesias & Botia-Vera): statistics of the first four lateral-impact
   peaks at sensor 1 over ~100 repeats (mean, std, median, min, max).
+* Akyildiz & Ünal (2006) 3D tank pitched 4° at 2 rad/s, 75 % full: pressure at transducers
+  p2 and p8 (experiment, Fig. 5), kPa vs t.
 """
 
 from __future__ import annotations
@@ -94,6 +96,13 @@ def kleefsman_heights() -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return {name: (data[:, 0], data[:, k]) for k, name in enumerate(names) if k > 0}
 
 
+def akyildiz_pressure(sensor: str) -> tuple[np.ndarray, np.ndarray]:
+    """Akyildiz & Ünal (2006), the unbaffled tank pitched 4° at 2 rad/s: measured pressure at
+    transducer ``"p2"`` or ``"p8"`` as (t [s], p [Pa])."""
+    _, data = load(f"slosh3D_AkyildizUnal2006_pitch4deg_{sensor}_pysph")
+    return data[:, 0], data[:, 1] * 1000.0
+
+
 def probe_references(case) -> dict:
     """Reference curves for a built-in case's probes: name → (t, value, label)."""
     name = case.case.name
@@ -113,6 +122,10 @@ def probe_references(case) -> dict:
             refs[sensor] = (t, p, f"Kleefsman et al. (2005) {sensor}")
         for gauge, (t, height) in kleefsman_heights().items():
             refs[gauge] = (t, height, f"Kleefsman et al. (2005) {gauge}")
+    elif name == "akyildiz-2006-pitch":
+        for sensor in ("p2", "p8"):
+            t, p = akyildiz_pressure(sensor)
+            refs[sensor] = (t, p, f"Akyildiz & Ünal (2006) {sensor}")
     return refs
 
 

@@ -85,6 +85,7 @@ def _registry() -> dict[str, Callable[[Context], Outcome]]:
         "linear-sloshing": sloshing.linear_sloshing,
         "linear-sloshing-3d": sloshing.linear_sloshing_3d,
         "bouscasse-2013": sloshing.bouscasse,
+        "akyildiz-2006-pitch": sloshing.akyildiz,
         "spheric-10": sloshing.spheric10,
         "bredmose-h10": sloshing.bredmose,
         "kishev-baffles": sloshing.kishev_baffles,

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from ..analytic import box_natural_frequency, fit_harmonics, natural_frequency, sway_elevation_amplitude, sway_pressure_amplitude
-from ..reference import bouscasse_elevation, spheric10_comparison
+from ..reference import akyildiz_pressure, bouscasse_elevation, spheric10_comparison
 from . import Check, Outcome
 from .common import finish, moving_average, plt, save_figure, simulate
 
@@ -350,3 +350,64 @@ def bredmose(ctx) -> Outcome:
                           "Impacts are timed by the run-up: the highest surface at the gauges 5 cm from each "
                           "wall.  The right-wall transducer at 25 mm is dominated by the tank's sudden "
                           "acceleration at the stroke and shows no distinct wave peak."])
+
+
+AKYILDIZ_OMEGA = 2.0  # the pitch's angular frequency [rad/s] (Akyildiz & Ünal 2006)
+AKYILDIZ_STILL = {"p2": 0.465 - 0.17, "p8": 0.465 - 0.45}  # depth of each transducer at rest [m]
+
+
+def _pitch_harmonic(t, p):
+    """Mean, amplitude and phase [deg] of the least-squares fit c + a·sin ωt + b·cos ωt =
+    c + A·sin(ωt + φ) at the pitch's ω."""
+    columns = np.column_stack([np.ones_like(t), np.sin(AKYILDIZ_OMEGA * t), np.cos(AKYILDIZ_OMEGA * t)])
+    mean, a, b = np.linalg.lstsq(columns, p, rcond=None)[0]
+    return float(mean), float(math.hypot(a, b)), math.degrees(math.atan2(b, a))
+
+
+def akyildiz(ctx) -> Outcome:
+    """Akyildiz & Ünal (2006): the 3D tank pitched 4° at 2 rad/s, 75 % full (ω/ω1 = 0.36, below
+    the first mode: the pressure follows the pitch, amplified by the sloshing), against the
+    measured pressure at p2 (+x end wall, 0.17 m up) and p8 (−x end wall, 0.45 m up, 15 mm
+    under the still surface: it emerges while that end is up) over 0–10 s.
+
+    Each record is fitted with c + A·sin(ωt + φ) at the pitch's ω over the whole record, the
+    experiment's 26–27 digitised points (0.37 s apart) and the run's probe samples alike.
+    Tolerances, and why: p2's amplitude within 15 % (the digitised points can miss a crest by
+    up to 7 % of the swing, and SPH's wall pressure at dx = 20 mm carries noise of a few %) and
+    its phase within 20° (0.17 s, half the points' spacing); p8's amplitude within 25 % (a
+    clipped record: its first harmonic depends on where it is clipped, and the measured floor,
+    0.24 kPa while the gauge is out of the water, is not the 0 an emerged gauge reads).  The
+    means are reported: the measured ones stand ~0.3 kPa above the hydrostatic pressure at
+    rest at both transducers (the run's follow the hydrostatics)."""
+    dx = 0.0575 if ctx.quick else 0.02
+    end = 1.0 if ctx.quick else 10.0
+    case, result = simulate(ctx, "akyildiz-2006-pitch", dx=dx, end=end)
+    t = result.series["time"]
+    rho = case.fluid.density
+    checks = [Check("leaked particles", result.summary["leaked_particles"], 0, "", "= 0",
+                    result.summary["leaked_particles"] == 0)]
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
+    for ax, sensor, amplitude_bar in zip(axes, ("p2", "p8"), (0.15, 0.25)):
+        t_exp, p_exp = akyildiz_pressure(sensor)
+        p = result.series[sensor]
+        keep = t_exp <= t[-1]
+        sim_mean, sim_amp, sim_phase = _pitch_harmonic(t, p)
+        exp_mean, exp_amp, exp_phase = _pitch_harmonic(t_exp[keep], p_exp[keep])
+        lag = (sim_phase - exp_phase + 180.0) % 360.0 - 180.0
+        judged = not ctx.quick
+        checks += [Check(f"{sensor} amplitude at ω / measured", sim_amp / exp_amp, 1.0, "-",
+                         f"within {amplitude_bar:.0%}", abs(sim_amp / exp_amp - 1) < amplitude_bar if judged else None)]
+        if sensor == "p2":
+            checks.append(Check("p2 phase − measured", lag, 0.0, "deg", "within 20°", abs(lag) < 20.0 if judged else None))
+        checks.append(Check(f"{sensor} mean − measured", (sim_mean - exp_mean) / 1000.0, 0.0, "kPa",
+                            f"reported (at rest ρg·depth = {rho * 9.81 * AKYILDIZ_STILL[sensor] / 1000:.2f} kPa)", None))
+        ax.plot(t, p / 1000.0, lw=0.8, label="sloshsph")
+        ax.plot(t_exp[keep], p_exp[keep] / 1000.0, "ko", ms=3.5, label="Akyildiz & Ünal (2006), experiment")
+        finish(ax, "t [s]" if sensor == "p8" else "", f"{sensor} [kPa]")
+    figure = save_figure(fig, ctx, "akyildiz-2006-pitch")
+    return Outcome("akyildiz-2006-pitch", "3D tank 0.92 × 0.46 × 0.62 m, 75 % full, pitched 4° at 2 rad/s",
+                   "Akyildiz & Ünal (2006) Ocean Eng. 33:2135, Fig. 5 (experiment; digitised by the PySPH developers)",
+                   f"dx = {dx * 1000:g} mm ({result.summary['particles_fluid']} fluid particles), 0–{end:g} s", checks,
+                   figure=figure,
+                   notes=["Amplitude and phase are those of a least-squares fit at the pitch's ω = 2 rad/s over "
+                          "the whole record (the experiment's points are 0.37 s apart)."])
