@@ -27,8 +27,8 @@ Vectors are tuples of the space's dimension (:mod:`sloshsph.vectors`); the dimen
 from the grid's cell counts.  The production loop visits each pair once, in coloured strips of
 first-axis slabs of cells (a 2D grid's columns), in 2D and 3D
 (:func:`sloshsph.neighbors.forward_slice`); the gather loops visit the whole block
-(:func:`sloshsph.neighbors.block_slice`).  The renormalisation pass and particle shifting are
-still 2D only.
+(:func:`sloshsph.neighbors.block_slice`), as do the renormalisation pass
+(:mod:`sloshsph.physics.renormalisation`) and particle shifting, in 2D and 3D.
 """
 
 from __future__ import annotations
