@@ -387,6 +387,7 @@ def akyildiz(ctx) -> Outcome:
     checks = [Check("leaked particles", result.summary["leaked_particles"], 0, "", "= 0",
                     result.summary["leaked_particles"] == 0)]
     fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True, constrained_layout=True)
+    means = {}
     for ax, sensor, amplitude_bar in zip(axes, ("p2", "p8"), (0.15, 0.25)):
         t_exp, p_exp = akyildiz_pressure(sensor)
         p = result.series[sensor]
@@ -394,6 +395,7 @@ def akyildiz(ctx) -> Outcome:
         sim_mean, sim_amp, sim_phase = _pitch_harmonic(t, p)
         exp_mean, exp_amp, exp_phase = _pitch_harmonic(t_exp[keep], p_exp[keep])
         lag = (sim_phase - exp_phase + 180.0) % 360.0 - 180.0
+        means[sensor] = (sim_mean, exp_mean, rho * 9.81 * AKYILDIZ_STILL[sensor])
         judged = not ctx.quick
         checks += [Check(f"{sensor} amplitude at ω / measured", sim_amp / exp_amp, 1.0, "-",
                          f"within {amplitude_bar:.0%}", abs(sim_amp / exp_amp - 1) < amplitude_bar if judged else None)]
@@ -410,4 +412,9 @@ def akyildiz(ctx) -> Outcome:
                    f"dx = {dx * 1000:g} mm ({result.summary['particles_fluid']} fluid particles), 0–{end:g} s", checks,
                    figure=figure,
                    notes=["Amplitude and phase are those of a least-squares fit at the pitch's ω = 2 rad/s over "
-                          "the whole record (the experiment's points are 0.37 s apart)."])
+                          "the whole record (the experiment's points are 0.37 s apart).",
+                          "The means: p2 {:.2f} kPa in the run against {:.2f} kPa measured, ρg·depth at rest "
+                          "{:.2f} kPa; p8 {:.2f} against {:.2f} kPa.  The measured p8 reads 0.24 kPa while its end "
+                          "is up and the gauge out of the water: the record stands about a quarter of a kPa above "
+                          "the hydrostatics, so the means are reported, not judged.".format(
+                              *(v / 1000.0 for v in means["p2"]), *(v / 1000.0 for v in means["p8"][:2]))])
