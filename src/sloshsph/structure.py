@@ -303,11 +303,12 @@ class Structure(Motion):
             if len(turning) != 2 and cfg.held_inertia:
                 raise CaseError("motion.structure.held_inertia: only a structure turning about two axes holds "
                                 f"a third (it turns about {len(turning)}); drop it")
-            shared = {name: getattr(cfg, name).static_moment for name in turning if name != "yaw"}
-            if len(turning) > 1 and len(set(shared.values())) > 1:
-                raise CaseError(f"motion.structure.{'/'.join(shared)}.static_moment: a structure turning about "
-                                f"two axes has one centre of gravity; give them the same static moment "
-                                f"(they are {', '.join(f'{v:g}' for v in shared.values())} kg·m)")
+            shared = [(name, getattr(cfg, name).static_moment) for name in turning if name != "yaw"]
+            if len(turning) > 1 and len(shared) == 2 and shared[0][1] != shared[1][1]:
+                (first, s_first), (second, s_second) = shared
+                raise CaseError(f"motion.structure.{second}.static_moment: a structure turning about two axes has "
+                                f"one centre of gravity; give {second} the static moment of {first} "
+                                f"({s_first:g} kg·m, not {s_second:g})")
         self.dofs: list[Dof] = []
         for axis, name in enumerate(names):
             options = getattr(cfg, name)

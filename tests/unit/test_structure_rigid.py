@@ -15,6 +15,7 @@ axes keeps its angular momentum I·ω and its kinetic energy (Euler's torque-fre
 Cardan pendulum (roll and pitch, yaw held) its energy, to the scheme's second-order error."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -236,10 +237,11 @@ def test_an_empty_tank_turning_about_two_axes_runs_through_the_engine():
     ({"roll": {"inertia": 1.0}, "pitch": {"inertia": 1.0}, "yaw": {"inertia": 1.0}, "held_inertia": 2.0},
      "motion.structure.held_inertia: only"),
     ({"roll": {"inertia": 1.0, "static_moment": -1.0}, "pitch": {"inertia": 1.0}, "held_inertia": 1.0},
-     "motion.structure.roll/pitch.static_moment: a structure turning about two axes has one centre"),
+     "motion.structure.pitch.static_moment: a structure turning about two axes has one centre of gravity; "
+     "give pitch the static moment of roll (-1 kg·m, not 0)"),
 ])
 def test_a_bad_turning_structure_is_one_error_naming_its_key(structure, message):
-    with pytest.raises(CaseError, match=message.replace(".", r"\.")):
+    with pytest.raises(CaseError, match=re.escape(message)):
         ss.load_case({"tank": {"shape": "box", "width": 0.3, "breadth": 0.1, "height": 0.2}, "particles": {"dx": 0.02},
                       "fill": [{"depth": 0.05}], "motion": {"type": "structure", "structure": structure}})
 
