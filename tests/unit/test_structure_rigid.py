@@ -107,7 +107,7 @@ def test_the_turning_equations_are_lagranges(turning):
 
 def test_one_free_angle_is_its_own_axis_equation():
     """Roll and pitch with the pitch held (``release`` not reached): roll's q'' is the single
-    axis equation (M_x + k·φ + g·S_G·sin φ)/I_x, since θ = ψ = 0 leaves the roll axis x̂."""
+    axis equation (M_x − k·φ + g·S_G·sin φ)/I_x, since θ = ψ = 0 leaves the roll axis x̂."""
     s = Structure(StructureOptions(roll=dict(inertia=2.0, stiffness=40.0, static_moment=-3.0, initial=8.0),
                                    pitch=dict(inertia=3.5, static_moment=-3.0, release=1.0), held_inertia=5.0), "", G,
                   dim=3)
