@@ -660,10 +660,13 @@ def dask_client(scheduler: str | None = None, workers: int | None = None):
     else:
         n = workers or os.cpu_count() or 1
         # no dashboard; the scheduler's own HTTP server (health, metrics) on a free port: on its
-        # default 8787 a second study at once made Dask warn "Port 8787 is already in use"
+        # default 8787 a second study at once made Dask warn "Port 8787 is already in use".
+        # Dask's own logs only at CRITICAL: a run's failure is the study's row, and at a stop
+        # (Ctrl-C, SIGTERM) a worker whose heartbeat met the closed scheduler logged its
+        # traceback at ERROR (seen once in CI, 2026-12-22)
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                               silence_logs=logging.ERROR)
+                               silence_logs=logging.CRITICAL)
         client = Client(cluster)
     try:
         yield client
