@@ -61,13 +61,15 @@ def sway_pressure_amplitude(x: float, y: float, length: float, depth: float, amp
     return rho * amplitude * omega ** 2 * total
 
 
-def fit_harmonics(t: np.ndarray, signal: np.ndarray, omegas: list[float]) -> list[tuple[float, float]]:
-    """Least-squares ``signal ≈ c + Σ (a_k sin ω_k t + b_k cos ω_k t)``: returns [(a_k, b_k)]."""
+def fit_harmonics(t: np.ndarray, signal: np.ndarray, omegas: list[float], mean: bool = False):
+    """Least-squares ``signal ≈ c + Σ (a_k sin ω_k t + b_k cos ω_k t)``: returns [(a_k, b_k)],
+    or (c, [(a_k, b_k)]) with ``mean``."""
     columns = [np.ones_like(t)]
     for w in omegas:
         columns += [np.sin(w * t), np.cos(w * t)]
     coef = np.linalg.lstsq(np.column_stack(columns), signal, rcond=None)[0]
-    return [(coef[1 + 2 * k], coef[2 + 2 * k]) for k in range(len(omegas))]
+    pairs = [(coef[1 + 2 * k], coef[2 + 2 * k]) for k in range(len(omegas))]
+    return (coef[0], pairs) if mean else pairs
 
 
 def damping_ratio(t: np.ndarray, q: np.ndarray) -> float | None:

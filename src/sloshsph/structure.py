@@ -264,6 +264,17 @@ class Dof:
             return rate * t, rate
         return self.initial, 0.0
 
+    def force(self, t: float, q, qd, coupling: float) -> float:
+        """The DOF's own terms at (t, q, q') — spring and damper to the base, the ``load`` law,
+        friction — and the ``coupling`` force or moment given."""
+        a = self.axis
+        b, b1, _ = self.base.at(t)
+        rel = float(qd[a]) - b1
+        force = -self.k * (float(q[a]) - b) - self.c * rel + self.load.at(t)[0] + coupling
+        if self.f and rel != 0.0:
+            force -= math.copysign(self.f, rel)
+        return force
+
     def natural_frequency(self, g: float) -> float:
         """The DOF's own (empty) natural frequency [rad/s], stiffness and gravity moment."""
         k = self.k + (max(-self.s_g, 0.0) * g if self.rotational else 0.0)
@@ -319,10 +330,9 @@ class Structure(Motion):
             raise CaseError(f"motion.structure: a structure needs at least one DOF ({listed})")
         self.masses = []
         rotations = [dof for dof in self.dofs if dof.rotational]
-        # the moving masses' weight moment per m·g·ξ·cos θ (docstring): 2D and 3D roll −1,
-        # pitch +1, yaw 0 (a rail in the horizontal plane)
-        self.rail_sign = -1.0 if dim == 2 or not rotations or rotations[0].axis == 3 else (
-            1.0 if rotations[0].axis == 4 else 0.0)
+        # a moving mass's weight moment is −rail·m·g·ξ·cos θ (docstring): 2D and 3D roll 1,
+        # pitch −1, yaw 0 (a rail in the horizontal plane)
+        self.rail = 1.0 if dim == 2 or len(rotations) != 1 else {3: 1.0, 4: -1.0, 5: 0.0}[rotations[0].axis]
         for k, mass in enumerate(cfg.moving_mass):
             if dim == 2 and cfg.roll is None:
                 raise CaseError(f"motion.structure.moving_mass.{k}: moving masses act on the roll DOF; give "
@@ -392,7 +402,7 @@ class Structure(Motion):
             a = dof.axis
             if self.rigid and dof.rotational:
                 continue  # solved together below
-            force = self._dof_force(dof, t, q, qd, self.width * load[a])
+            force = dof.force(t, q, qd, self.width * load[a])
             mass = dof.mass
             if a == self.vertical:
                 force += self.liquid_weight
@@ -404,23 +414,11 @@ class Structure(Motion):
                     for m, law in self.masses:
                         xi, xi1, _ = law.at(t)
                         mass += m * xi * xi
-                        force -= -self.rail_sign * m * self.g * xi * c + 2.0 * m * xi * xi1 * omega
+                        force -= self.rail * m * self.g * xi * c + 2.0 * m * xi * xi1 * omega
             out[a] = force / mass
         if self.rigid:
             self._turn(t, q, qd, load, out)
         return out
-
-    @staticmethod
-    def _dof_force(dof: Dof, t: float, q, qd, coupling: float) -> float:
-        """A DOF's own terms — spring and damper to the base, the ``load`` law, friction — and
-        the ``coupling`` force or moment given."""
-        a = dof.axis
-        b, b1, _ = dof.base.at(t)
-        rel = float(qd[a]) - b1
-        force = -dof.k * (float(q[a]) - b) - dof.c * rel + dof.load.at(t)[0] + coupling
-        if dof.f and rel != 0.0:
-            force -= math.copysign(dof.f, rel)
-        return force
 
     def _turn(self, t: float, q, qd, load, out) -> None:
         """q'' of the rotations of a rigid structure turning about two or three axes (the
@@ -437,7 +435,7 @@ class Structure(Motion):
         moment = np.asarray(load[3:6], float)
         phi, theta = float(angles[0]), float(angles[1])
         weight = self.g * self.s_g * np.array([math.cos(theta) * math.sin(phi), math.sin(theta) * math.cos(phi), 0.0])
-        own = np.array([self._dof_force(dof, t, q, qd, weight[dof.axis - 3]) for dof in free])
+        own = np.array([dof.force(t, q, qd, weight[dof.axis - 3]) for dof in free])
         rhs = j.T @ (moment - inertia @ wdot_rates - np.cross(w, inertia @ w)) + own
         qdd = np.linalg.solve(j.T @ inertia @ j, rhs)
         for dof, value in zip(free, qdd):

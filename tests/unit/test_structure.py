@@ -49,7 +49,7 @@ class DofsOnly:
 
     def rates(self, t, follow=()):
         self.dofs.at(t)
-        self.dofs.respond(t, (0.0, 0.0, 0.0))
+        self.dofs.respond(t, np.zeros(self.dofs.q.shape[0]))
         return self.r
 
     def time_step(self):
@@ -59,25 +59,34 @@ class DofsOnly:
         return self.r
 
 
-def integrate(options: dict, integrator: str, dt: float, end: float):
-    """(times, q (steps + 1, 3)) of the structure ``options`` stepped by ``integrator``."""
-    structure = Structure(StructureOptions(**options), "", G)
+def step_alone(structure: Structure, integrator: str, dt: float, steps: int):
+    """(times, q, q') (steps + 1 rows) of ``structure`` stepped alone by ``integrator``.  The
+    leap-frog keeps q'^(n+½); the q' returned is q'^(n+1) ≈ q'^(n+½) + ½·Δt·q''^n, to the
+    scheme's order (the symplectic scheme's q' is already q'^(n+1) to its order)."""
     system = DofsOnly(structure, dt)
     scheme = INTEGRATORS[integrator](IntegratorOptions(False, 1000.0, False))
     particles = _no_particles()
     state = scheme.init(particles)
     threads = numba.get_num_threads()
     numba.set_num_threads(1)  # the empty particle kernels: no thread launch per step
+    half = 0.5 * dt if integrator == "leapfrog" else 0.0
     try:
-        t, times, qs = 0.0, [0.0], [structure.q.copy()]
-        for _ in range(int(round(end / dt))):
+        t, times, qs, qds = 0.0, [0.0], [structure.q.copy()], [structure.qd.copy()]
+        for _ in range(steps):
             scheme.step(state, particles, system, t)
             t += dt
             times.append(t)
             qs.append(structure.q.copy())
+            qds.append(structure.qd + half * structure.qdd)
     finally:
         numba.set_num_threads(threads)
-    return np.array(times), np.array(qs)
+    return np.array(times), np.array(qs), np.array(qds)
+
+
+def integrate(options: dict, integrator: str, dt: float, end: float):
+    """(times, q (steps + 1, 3)) of the 2D structure ``options`` stepped by ``integrator``."""
+    times, q, _ = step_alone(Structure(StructureOptions(**options), "", G), integrator, dt, int(round(end / dt)))
+    return times, q
 
 
 reference = coulomb_dof  # solve_ivp with stick phases and slip reversals as events

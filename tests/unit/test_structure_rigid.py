@@ -26,7 +26,7 @@ from sloshsph.errors import CaseError
 from sloshsph.frames import euler_axes
 from sloshsph.structure import Structure, StructureOptions
 
-from .test_structure import DofsOnly, INTEGRATORS, IntegratorOptions, _no_particles, numba
+from .test_structure import step_alone
 
 G = 9.81
 INERTIA = np.array([2.0, 3.5, 5.0])  # I_x, I_y, I_z about the pivot [kg·m²]
@@ -70,14 +70,14 @@ def lagrange(q, qd, free, inertia, generalised):
     return np.linalg.solve(m[np.ix_(free, free)], rhs[free])
 
 
-def _structure(turning, s_g=0.0, stiffness=(0.0, 0.0, 0.0), **extra):
+def _structure(turning, s_g=0.0, stiffness=(0.0, 0.0, 0.0)):
     dofs = {NAMES[i]: dict(inertia=float(INERTIA[i]), stiffness=stiffness[i], **({} if i == 2 else
                                                                                   {"static_moment": s_g}))
             for i in turning}
     held = [i for i in range(3) if i not in turning]
     if len(turning) == 2:
         dofs["held_inertia"] = float(INERTIA[held[0]])
-    return Structure(StructureOptions(**dofs, **extra), "", G, dim=3)
+    return Structure(StructureOptions(**dofs), "", G, dim=3)
 
 
 @pytest.mark.parametrize("turning", [(0, 1), (0, 2), (1, 2), (0, 1, 2)])
@@ -119,31 +119,9 @@ def test_one_free_angle_is_its_own_axis_equation():
 
 
 def _integrate(structure, dt, steps):
-    system = DofsOnly(structure, dt)
-    system.dofs.respond = _zero_load(structure)
-    scheme = INTEGRATORS["leapfrog"](IntegratorOptions(False, 1000.0, False))
-    particles = _no_particles()
-    state = scheme.init(particles)
-    threads = numba.get_num_threads()
-    numba.set_num_threads(1)
-    qs, qds = [structure.q.copy()], [structure.qd.copy()]
-    try:
-        t = 0.0
-        for _ in range(steps):
-            scheme.step(state, particles, system, t)
-            t += dt
-            qs.append(structure.q.copy())
-            # the leap-frog's q' is the half step's, q'^(n+½): q'^(n+1) ≈ q'^(n+½) + ½·Δt·q''^n,
-            # to the scheme's order
-            qds.append(structure.qd + 0.5 * dt * structure.qdd)
-    finally:
-        numba.set_num_threads(threads)
-    return np.array(qs), np.array(qds)
-
-
-def _zero_load(structure):
-    respond = structure.respond
-    return lambda t, load: respond(t, np.zeros(6))
+    """(q, q') of ``structure`` stepped alone by the leap-frog (q' synchronised with q)."""
+    _, q, qd = step_alone(structure, "leapfrog", dt, steps)
+    return q, qd
 
 
 def _momentum_energy(q, qd, inertia):

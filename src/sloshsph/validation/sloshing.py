@@ -358,9 +358,8 @@ AKYILDIZ_STILL = {"p2": 0.465 - 0.17, "p8": 0.465 - 0.45}  # depth of each trans
 
 def _pitch_harmonic(t, p):
     """Mean, amplitude and phase [deg] of the least-squares fit c + a·sin ωt + b·cos ωt =
-    c + A·sin(ωt + φ) at the pitch's ω."""
-    columns = np.column_stack([np.ones_like(t), np.sin(AKYILDIZ_OMEGA * t), np.cos(AKYILDIZ_OMEGA * t)])
-    mean, a, b = np.linalg.lstsq(columns, p, rcond=None)[0]
+    c + A·sin(ωt + φ) at the pitch's ω (:func:`sloshsph.analytic.fit_harmonics`)."""
+    mean, ((a, b),) = fit_harmonics(t, p, [AKYILDIZ_OMEGA], mean=True)
     return float(mean), float(math.hypot(a, b)), math.degrees(math.atan2(b, a))
 
 
@@ -395,14 +394,15 @@ def akyildiz(ctx) -> Outcome:
         sim_mean, sim_amp, sim_phase = _pitch_harmonic(t, p)
         exp_mean, exp_amp, exp_phase = _pitch_harmonic(t_exp[keep], p_exp[keep])
         lag = (sim_phase - exp_phase + 180.0) % 360.0 - 180.0
-        means[sensor] = (sim_mean, exp_mean, rho * 9.81 * AKYILDIZ_STILL[sensor])
+        at_rest = rho * 9.81 * AKYILDIZ_STILL[sensor]
+        means[sensor] = (sim_mean, exp_mean, at_rest)
         judged = not ctx.quick
         checks += [Check(f"{sensor} amplitude at ω / measured", sim_amp / exp_amp, 1.0, "-",
                          f"within {amplitude_bar:.0%}", abs(sim_amp / exp_amp - 1) < amplitude_bar if judged else None)]
         if sensor == "p2":
             checks.append(Check("p2 phase − measured", lag, 0.0, "deg", "within 20°", abs(lag) < 20.0 if judged else None))
         checks.append(Check(f"{sensor} mean − measured", (sim_mean - exp_mean) / 1000.0, 0.0, "kPa",
-                            f"reported (at rest ρg·depth = {rho * 9.81 * AKYILDIZ_STILL[sensor] / 1000:.2f} kPa)", None))
+                            f"reported (at rest ρg·depth = {at_rest / 1000:.2f} kPa)", None))
         ax.plot(t, p / 1000.0, lw=0.8, label="sloshsph")
         ax.plot(t_exp[keep], p_exp[keep] / 1000.0, "ko", ms=3.5, label="Akyildiz & Ünal (2006), experiment")
         finish(ax, "t [s]" if sensor == "p8" else "", f"{sensor} [kPa]")
