@@ -240,6 +240,12 @@ class _SphOptions(_Section):
         "cell_list", description="neighbour search: cell-linked list, or the all-pair reference")
     sort_interval: int = Field(100, ge=0, description="re-sort particles by cell every N steps (0: never); "
                                "100 measured fastest on benchmark-dam-break (benchmarks/RESULTS.md)")
+    pair_list_skin: Union[Auto, Annotated[float, Field(ge=0, le=1)]] = Field(
+        "auto", description="keep the pairs found within (1 + skin)·the support radius for as long as they "
+        "hold every pair (a Verlet list, rebuilt when two particles may have closed the skin), the skin a "
+        "fraction of the support radius; 0: find the pairs in the cells at every evaluation; "
+        '"auto": 0.1 in 3D, 0 in 2D (benchmarks/RESULTS.md). The same pairs interact either way; the '
+        "order of their sums differs (round-off)")
     artificial_viscosity: ArtificialViscosity = Field(default_factory=ArtificialViscosity)
     density_diffusion: DensityDiffusion = Field(default_factory=DensityDiffusion)
     shifting: Shifting = Field(default_factory=Shifting)

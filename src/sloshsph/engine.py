@@ -30,6 +30,7 @@ from .geometry3d import box_fluid_particles, mode_velocity_3d, surface_above_3d
 from .motion import build_motion
 from .neighbors import CellGrid
 from .physics.eos import hydrostatic_density, update_pressure
+from .physics.pair_list import PAIR_LIST_SKIN, PairList
 from .physics.rates import (DIFFUSION_ANTUONO, KGC, RIEMANN, NoPullConstants, PairConstants, compute_rates,
                             summation_density, wall_loads)
 from .physics.renormalisation import width as corrections_width
@@ -243,6 +244,13 @@ class Engine:
         self._grid_check = None  # (pose, room, arm) of the last full check of a grid that follows the tank
         self.grid = self._make_grid()
         self.steps_since_sort = 0
+        skin = sph.pair_list_skin
+        if skin == "auto":
+            skin = PAIR_LIST_SKIN if d.dim == 3 else 0.0
+        # a Verlet list of the pairs (physics.pair_list) within the largest support radius and the
+        # skin: with the cells, and h constant in time (each pair's own h_ij decides in the loop)
+        self.pairs = PairList(self.support_radius(), float(skin) * self.support_radius()) \
+            if skin and not sph.variable_h and sph.neighbors == "cell_list" else None
         self.place_walls(0.0, move_fluid=True)
         if not np.any(s.v_slide[s.kind == WALL]):
             s.v_slide = np.zeros((0, dim))  # fluid's initial velocities are in v now; no wall slides
@@ -299,7 +307,7 @@ class Engine:
             self._corr = np.empty((s.n, corrections_width(s.dim)))
         r.a_max, r.cmu_max = compute_rates(s.x, s.v, self.viscous_velocity(), s.rho, s.p, r.c, s.m, s.h, s.kind,
                                            self.grid, k, self.gravity, d.law, r.acc, r.drho, r.dx_xsph, r.mu_max,
-                                           r.load, self._pair_work, self._corr)
+                                           r.load, self._pair_work, self._corr, self.pairs)
         if self._shifting:
             if self.case.sph.xsph == 0.0:
                 r.dx_xsph[:] = 0.0
@@ -436,11 +444,16 @@ class Engine:
             self.grid = self._make_grid()
         self.grid.build(self.particles.x)
         interval = self.case.sph.sort_interval
+        stale = self.pairs is not None and not self.pairs.valid_for(self.particles.x)
         if interval and self.case.sph.neighbors == "cell_list":
             self.steps_since_sort += 1
-            if self.steps_since_sort >= interval:
+            # with a pair list, particles are re-sorted only where it is rebuilt anyway
+            if self.steps_since_sort >= interval and (self.pairs is None or stale):
                 self.steps_since_sort = 0
                 self.sort_by_cell(follow)
+        if stale:
+            g = self.grid
+            self.pairs.build(self.particles.x, self.particles.kind, g.lower, g.upper, g.reach)
 
     def per_particle_arrays(self, follow=()) -> list[np.ndarray]:
         """Every per-particle array that follows a re-sort, each once (an array may appear
@@ -506,11 +519,12 @@ class Engine:
         self.grid.build(s.x)
 
     def adopt(self, particles: Particles, rates: Rates, steps_since_sort: int, kin_time: float,
-              grid_radius: float, grid_origin=None, grid_counts=None) -> None:
+              grid_radius: float, grid_origin=None, grid_counts=None, pair_list=None) -> None:
         """Take over a stored state (a checkpoint's): particles and rates in their stored
         order, the sort counter, the pose at ``kin_time`` and a grid of ``grid_radius`` (with
         ``grid_origin`` and ``grid_counts``: that very grid, as a grid that follows the tank
-        had it)."""
+        had it); ``pair_list``, the pair list's :meth:`~sloshsph.physics.pair_list.PairList.state`
+        at the checkpoint: the list that run had."""
         self.particles = particles
         self.rates_now = rates
         n = particles.n
@@ -531,6 +545,11 @@ class Engine:
                                  g.reach, np.zeros(cells + 1, np.int32), np.zeros(n, g.order.dtype),
                                  np.zeros(n, g.cell_of.dtype))
         self.grid.build(particles.x)
+        if self.pairs is not None:
+            self.pairs.grid = None  # rebuilt at the next evaluation, or now from the checkpoint's build
+            if pair_list is not None:
+                box, x_build = pair_list
+                self.pairs.build(x_build, particles.kind, box["lower"], box["upper"], box["reach"])
 
     # ------------------------------------------------------------------------------------
     # loads on the bodies

@@ -297,6 +297,8 @@ def checkpoint_arrays(parts: Parts, loop: Loop) -> dict[str, np.ndarray]:
     arrays["motion.rows"] = np.asarray(loop.motion_rows, float).reshape(len(loop.motion_rows), len(columns))
     arrays["probes.reading"] = parts.probes.reading
     arrays.update({f"motion.{name}": a for name, a in engine.motion.state().items()})
+    if engine.pairs is not None and engine.pairs.grid is not None:
+        arrays["pairs.x_build"] = engine.pairs.state()[1]
     return arrays
 
 
@@ -311,6 +313,8 @@ def checkpoint_meta(parts: Parts, loop: Loop, wall: float, snapshots: int, diges
                 grid_radius=engine.grid.size * engine.grid.reach, grid_cells=list(engine.grid.counts),
                 grid_origin=list(engine.grid.origin),
                 integrator=parts.integrator.name, integrator_scalars=scalars)
+    if engine.pairs is not None and engine.pairs.grid is not None:
+        meta["pair_list"] = engine.pairs.state()[0]
     return meta
 
 
@@ -324,8 +328,10 @@ def restore(parts: Parts, loop: Loop, meta: dict, arrays: dict[str, np.ndarray])
                              for f in fields(Particles)})
     rates = Rates(**{name: np.ascontiguousarray(arrays[f"rates.{name}"]) for name in Rates.PER_PARTICLE})
     engine.motion.restore({name: arrays[f"motion.{name}"] for name in engine.motion.state()})
+    pair_list = (meta["pair_list"], np.ascontiguousarray(arrays["pairs.x_build"])) \
+        if "pair_list" in meta and "pairs.x_build" in arrays else None
     engine.adopt(particles, rates, meta["steps_since_sort"], meta["kin_time"], meta["grid_radius"],
-                 meta.get("grid_origin"), meta.get("grid_cells"))
+                 meta.get("grid_origin"), meta.get("grid_cells"), pair_list)
     state = parts.integrator.init(particles)
     for name in state.PER_PARTICLE + state.DOF:
         key = f"integrator.{name}"

@@ -89,7 +89,7 @@ def test_a_search_stopped_by_sigterm_resumes_without_repeating_a_trial(tmp_path)
     proc.send_signal(signal.SIGTERM)
     text, _ = proc.communicate(timeout=120)
     assert proc.returncode == 130, text
-    assert "--resume" in text and "Traceback" not in text
+    assert "--resume" in text and "Traceback" not in text, text
     before = _finished(_rows(out / "trials.csv"))
     assert 3 <= len(before) < 10, text
     stamps = {r["trial"]: (out / "runs" / f"trial-{int(r['trial']):04d}" / "run.json").stat().st_mtime_ns

@@ -41,7 +41,7 @@ from numba import get_num_threads, njit, prange
 from numba.extending import overload
 
 from ..kernels import kernel_w_dw, kernel_w_f_inv, pair_smoothing_length
-from ..neighbors import block_slice, block_slices, forward_slice, forward_slices, slab_cells
+from ..neighbors import INDEX_DTYPE, block_slice, block_slices, forward_slice, forward_slices, slab_cells
 from ..state import FLUID
 from ..vectors import add_row, matvec_row, row, set_row, sub_row, vadd, vdot, vscale, vsub, vzero
 from .continuity import continuity_rate, diffusion_factor, hydrostatic_differences, riemann_continuity
@@ -445,7 +445,7 @@ def wall_loads(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstan
 # --------------------------------------------------------------------------------------------
 @njit(cache=True, fastmath=True, error_model="numpy")
 def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_start, order, like, reach, k,
-                 gravity, law, acc, drho, dx_xsph, mu_max, load, corr):
+                 gravity, law, acc, drho, dx_xsph, mu_max, load, corr, pair_start, pair_j):
     """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1`` (one
     contiguous block of particles: cells are numbered column by column), each pair once; both
     particles receive their share.  Returns max over the fluid particles of the strip's pairs
@@ -453,8 +453,13 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
 
     Like every physics kernel it is compiled with NumPy's error model: a float division by
     zero gives inf or NaN (which the run's health check reports) instead of a test before each
-    division that would raise — the tests cost 6–8 % of this loop."""
+    division that would raise — the tests cost 6–8 % of this loop.
+
+    With a pair list (``pair_start`` not empty: :class:`~sloshsph.physics.pair_list.PairList`,
+    whose grid ``cell_start``, ``order`` and ``like`` then are) a particle's partners are its
+    slice of ``pair_j`` instead of its forward half-block of cells; the pair terms are the same."""
     dim = len(like)
+    listed = pair_start.shape[0] > 0
     slab = slab_cells(like)
     keep_mu = mu_max.shape[0] > 0
     keep_load = load.shape[0] > 0
@@ -481,10 +486,15 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
                 # the forward half of the block around the cell (neighbors.forward_slice): in 2D
                 # the rest of the own cell with the cells above it in the own column, then the
                 # block's part of each column to the right
-                for part in range(forward_slices(like, reach)):
-                    start, stop = forward_slice(cx, cy, ki + 1, part, like, cell_start, reach)
+                for part in range(1 if listed else forward_slices(like, reach)):
+                    if listed:
+                        start, stop = pair_start[ki], pair_start[ki + 1]
+                        source = pair_j
+                    else:
+                        start, stop = forward_slice(cx, cy, ki + 1, part, like, cell_start, reach)
+                        source = order
                     for kk in range(start, stop):
-                        j = order[kk]
+                        j = source[kk]
                         fluid_j = kind[j] == FLUID
                         if not fluid_i and not fluid_j:
                             continue
@@ -590,9 +600,33 @@ def _balance(cell_start, slab, width, ncx, nstrips, colour, nthreads, bounds):
         t += 1
 
 
+@njit(cache=True, error_model="numpy")
+def _share(cell_start, slab, width, ncx, nstrips, colour, nthreads, owner, pair_start):
+    """With a pair list: the strips of one colour dealt to ``nthreads`` threads by their work
+    (particles plus pairs, which the list counts exactly), the largest first, each to the thread
+    with the least so far (Graham's 1969 longest-processing-time rule): ``owner[k]`` is the
+    thread of strip colour + 2k.  Strips of one colour never write to the same particle, so any
+    deal is race free and gives the same sums.  Runs of consecutive strips by particle count
+    (:func:`_balance`) gave one of two threads 62–67 % of a 3D dam break's pairs (its wall
+    particles, half of all, have few partners and lie in every strip) and, weighed by pairs,
+    still up to 57 %: a strip of the fluid's bulk holds a tenth of a colour's work."""
+    count = (nstrips - colour + 1) // 2
+    work = np.empty(count, np.int64)
+    for k in range(count):
+        s = colour + 2 * k
+        lo = cell_start[s * width * slab]
+        hi = cell_start[min((s + 1) * width, ncx) * slab]
+        work[k] = (hi - lo) + (pair_start[hi] - pair_start[lo])
+    load = np.zeros(nthreads, np.int64)
+    for k in np.argsort(-work, kind="mergesort"):
+        t = np.argmin(load)
+        owner[k] = t
+        load[t] += work[k]
+
+
 @njit(cache=True, fastmath=True, parallel=True, error_model="numpy")
 def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, reach, k, gravity, law,
-                acc, drho, dx_xsph, mu_max, load, work, nthreads, corr):
+                acc, drho, dx_xsph, mu_max, load, work, nthreads, corr, pair_start, pair_j):
     """:func:`compute_rates` on ``nthreads`` threads (the Numba thread count)."""
     n = x.shape[0]
     ncx = like[0]
@@ -616,15 +650,25 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, re
     width = max(reach, 1)
     nstrips = (ncx + width - 1) // width
     bounds = np.empty(nthreads + 1, np.int64)
+    owner = np.empty((nstrips + 1) // 2, np.int64)  # the thread of each strip of a colour
     c_mu = np.zeros(nthreads)  # per thread: no shared write
     for colour in range(2):
-        _balance(cell_start, slab, width, ncx, nstrips, colour, nthreads, bounds)
+        count = (nstrips - colour + 1) // 2
+        if pair_start.shape[0] > 0:
+            _share(cell_start, slab, width, ncx, nstrips, colour, nthreads, owner, pair_start)
+        else:
+            _balance(cell_start, slab, width, ncx, nstrips, colour, nthreads, bounds)
+            for t in range(nthreads):
+                owner[bounds[t]:bounds[t + 1]] = t
         for t in prange(nthreads):
-            for s_k in range(bounds[t], bounds[t + 1]):
+            for s_k in range(count):
+                if owner[s_k] != t:
+                    continue
                 s = colour + 2 * s_k
                 c_mu[t] = max(c_mu[t], _strip_pairs(s * width, min((s + 1) * width, ncx), x, v, v_visc, rho, c, m,
                                                     h, kind, P, V, cell_start, order, like, reach, k, gravity,
-                                                    law, acc, drho, dx_xsph, mu_max, load, corr))
+                                                    law, acc, drho, dx_xsph, mu_max, load, corr, pair_start,
+                                                    pair_j))
     a_max = 0.0
     c_max = 0.0  # a fluid particle without neighbours: c + 0
     for i in prange(n):
@@ -642,6 +686,7 @@ def _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, re
     return a_max, max(c_max, c_mu.max())
 
 
+_NO_PAIRS = (np.zeros(0, np.int64), np.zeros(0, INDEX_DTYPE))  # no pair list: the cells' candidates
 _NO_CORRECTIONS = np.zeros((0, CORRECTIONS_WIDTH))  # what the pair terms read when neither is on
 
 
@@ -660,7 +705,7 @@ def _corrections(x, rho, m, h, kind, grid, constants, corr):
 
 
 def compute_rates(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstants, gravity, law,
-                  acc, drho, dx_xsph, mu_max, load=None, work=None, corr=None):
+                  acc, drho, dx_xsph, mu_max, load=None, work=None, corr=None, pairs=None):
     """Fill ``acc`` (N, dim) [m/s²], ``drho`` [kg/m³/s], ``dx_xsph`` (N, dim) [m/s] and ``mu_max``
     (max_j |h·v_ij·x_ij/(r² + η²)|, for the CFL limit of Monaghan 1992), and, when ``load`` is
     an (N, dim) array, the force of the fluid on each wall particle [N/m in 2D] (the wall
@@ -674,7 +719,9 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairCons
     cell columns are cut into strips ``reach`` columns wide; a pair found from strip s touches
     only strips s and s + 1, so all even strips run at once, then all odd strips.  Each thread
     takes a run of consecutive strips of a colour holding ~1/T of its particles (T threads; see
-    :func:`_balance`), which balances fluid that fills only part of the tank.  ``acc`` includes
+    :func:`_balance`), which balances fluid that fills only part of the tank; with a pair list
+    the strips are dealt by their particles and pairs, largest first (:func:`_share`), which
+    also balances a 3D tank whose walls hold half the particles.  ``acc`` includes
     gravity for fluid particles; wall particles get zero acceleration.  ``dx_xsph``,
     ``mu_max`` and ``load`` may be empty (not wanted).
 
@@ -682,6 +729,10 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairCons
     particles, from which the adaptive step is taken when h is uniform: min_i h/(c_i + μ_max,i)
     = h/max_i(c_i + μ_max,i) and min_i sqrt(h/|a_i|) = sqrt(h/max|a|) (rounding is monotone,
     so both are exact); ``mu_max`` may then be empty.
+
+    ``pairs``, a :class:`~sloshsph.physics.pair_list.PairList` valid for ``x``: the loop visits
+    its pairs (on its grid's strips) instead of the cells' candidates; the same pairs interact,
+    summed in the list's order.
     """
     if constants.eps_xsph > 0.0 and dx_xsph.shape[0] != x.shape[0]:
         raise ValueError("compute_rates: XSPH needs dx_xsph of shape (N, dim)")
@@ -690,9 +741,15 @@ def compute_rates(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairCons
     if load is None:
         load = np.zeros((0, x.shape[1]))
     corr = _corrections(x, rho, m, h, kind, grid, constants, corr)
-    cell_of, cell_start, order, like, reach = grid.arrays()
+    if pairs is None:
+        cell_of, cell_start, order, like, reach = grid.arrays()
+        pair_start, pair_j = _NO_PAIRS
+    else:
+        cell_of, cell_start, order, like, reach = pairs.grid.arrays()
+        pair_start, pair_j = pairs.start, pairs.pairs
     return _pair_rates(x, v, v_visc, rho, p, c, m, h, kind, cell_start, order, like, reach, constants,
-                       tuple(gravity), law, acc, drho, dx_xsph, mu_max, load, work, get_num_threads(), corr)
+                       tuple(gravity), law, acc, drho, dx_xsph, mu_max, load, work, get_num_threads(), corr,
+                       pair_start, pair_j)
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,0 +1,158 @@
+"""A Verlet pair list with a skin: the pairs the production loop visits, found once and kept
+for several steps.
+
+The cell list (:mod:`sloshsph.neighbors`) meets every particle of the block of cells around a
+particle's own, and in 3D only ~28 % of those candidates lie inside the support.  The list
+keeps, for each particle, the partners of its forward half-block (each pair once, as the
+production loop visits them) that lay within ``R + skin`` when it was built (R the support
+radius); it holds every pair within R for as long as no two particles have come closer by more
+than the skin, i.e. while twice the largest displacement since the build is below the skin
+(Verlet 1967; Allen & Tildesley 1987 §5.3.1).  Pairs of two wall particles never interact and
+are left out.
+
+The list is built on a grid of its own, of cells of edge (R + skin)/reach binned at the build
+positions; the pair loop walks that grid's strips (:func:`sloshsph.physics.rates.compute_rates`),
+so that its colouring stays race free however the particles move after the build: a partner
+found from strip s was in strip s or s + 1 when the list was built, and the loop writes by index.
+
+The list is a pure function of the build positions, the particles' kinds, the list grid and the
+skin: a checkpoint stores the positions and the grid (:meth:`PairList.state`) and a resumed run
+rebuilds the same list, to the last bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ..neighbors import INDEX_DTYPE, CellGrid, forward_slice, forward_slices, slab_cells
+from ..state import FLUID
+from ..vectors import row, vdot, vsub
+
+PAIR_LIST_SKIN = 0.1  # the skin of a 3D run's list by default, a fraction of the support radius (benchmarks/RESULTS.md)
+
+
+@njit(cache=True, parallel=True)
+def _count_pairs(x, kind, cell_of, cell_start, order, like, reach, cutoff2, counts):
+    """``counts[k]``: partners within the cutoff of the particle at position k of ``order``."""
+    n = x.shape[0]
+    slab = slab_cells(like)
+    for ki in prange(n):
+        i = order[ki]
+        cell = cell_of[i]
+        counts[ki] = _partners(i, ki, cell // slab, cell % slab, x, kind, cell_start, order, like, reach, cutoff2,
+                               counts, 0, False)
+
+
+@njit(cache=True, parallel=True)
+def _fill_pairs(x, kind, cell_of, cell_start, order, like, reach, cutoff2, start, out):
+    n = x.shape[0]
+    slab = slab_cells(like)
+    for ki in prange(n):
+        i = order[ki]
+        cell = cell_of[i]
+        _partners(i, ki, cell // slab, cell % slab, x, kind, cell_start, order, like, reach, cutoff2, out,
+                  start[ki], True)
+
+
+@njit(cache=True, inline="always")
+def _partners(i, ki, c0, within, x, kind, cell_start, order, like, reach, cutoff2, out, at, write):
+    """Walk the forward half-block of particle ``i`` (position ``ki`` of ``order``) as the pair
+    loop does, counting its partners within the cutoff and, with ``write``, storing them from
+    ``out[at]`` on, in the walk's order.  Returns their number."""
+    fluid_i = kind[i] == FLUID
+    x_i = row(x, i, like)
+    count = 0
+    for part in range(forward_slices(like, reach)):
+        lo, hi = forward_slice(c0, within, ki + 1, part, like, cell_start, reach)
+        for kk in range(lo, hi):
+            j = order[kk]
+            if not fluid_i and kind[j] != FLUID:
+                continue
+            d = vsub(x_i, row(x, j, like))
+            if vdot(d, d) < cutoff2:
+                if write:
+                    out[at + count] = j
+                count += 1
+    return count
+
+
+@njit(cache=True, parallel=True, fastmath=True)
+def _largest_move2(x, x0):
+    """max_i |x_i − x0_i|² (0 for no particles)."""
+    n = x.shape[0]
+    dim = x.shape[1]
+    best = 0.0
+    for i in prange(n):
+        s = 0.0
+        for d in range(dim):
+            e = x[i, d] - x0[i, d]
+            s += e * e
+        best = max(best, s)
+    return best
+
+
+class PairList:
+    """The production loop's pairs within ``radius + skin`` [m] at the last build.
+
+    Attributes
+    ----------
+    grid : CellGrid
+        The list's own grid (cells of edge (radius + skin)/reach), binned at ``x_build``; the pair
+        loop walks its strips and its ``order``.
+    start : (N + 1,) int64
+        ``pairs[start[k]:start[k+1]]`` are the partners of particle ``grid.order[k]``.
+    pairs : (M,) uint32
+        Partner indices.
+    x_build : (N, dim) float
+        Positions at the build.
+    builds : int
+        Builds so far (a diagnostic: the benchmark reports the steps per build).
+    """
+
+    def __init__(self, radius: float, skin: float):
+        self.radius = float(radius)
+        self.skin = float(skin)
+        self.grid: CellGrid | None = None
+        self.start = np.zeros(1, np.int64)
+        self.pairs = np.zeros(0, INDEX_DTYPE)
+        self._buffer = self.pairs
+        self.x_build = np.zeros((0, 0))
+        self.box = ([], [])
+        self.builds = 0
+
+    def valid_for(self, x: np.ndarray) -> bool:
+        """Whether the list still holds every pair within ``radius`` of the positions ``x``: the
+        same particles, and no two closer by more than the skin since the build (each moved by
+        less than half of it)."""
+        if self.grid is None or self.x_build.shape != x.shape:
+            return False
+        return 4.0 * _largest_move2(x, self.x_build) < self.skin * self.skin
+
+    def build(self, x: np.ndarray, kind: np.ndarray, lower, upper, reach: int) -> None:
+        """Find the pairs at the positions ``x`` on a grid over the box ``lower``–``upper``."""
+        cutoff = self.radius + self.skin
+        grid = CellGrid.covering(lower, upper, cutoff, x.shape[0], reach=reach)
+        grid.build(x)
+        cell_of, cell_start, order, like, reach = grid.arrays()
+        counts = np.empty(x.shape[0], np.int64)
+        _count_pairs(x, kind, cell_of, cell_start, order, like, reach, cutoff * cutoff, counts)
+        start = np.zeros(x.shape[0] + 1, np.int64)
+        np.cumsum(counts, out=start[1:])
+        total = int(start[-1])
+        if self._buffer.shape[0] < total:  # room for a list 10 % longer: no new array at every build
+            self._buffer = np.empty(total + total // 10, INDEX_DTYPE)
+        pairs = self._buffer[:total]
+        _fill_pairs(x, kind, cell_of, cell_start, order, like, reach, cutoff * cutoff, start, pairs)
+        self.grid, self.start, self.pairs = grid, start, pairs
+        self.box = ([float(v) for v in lower], [float(v) for v in upper])
+        if self.x_build.shape == x.shape:
+            self.x_build[:] = x
+        else:
+            self.x_build = x.copy()
+        self.builds += 1
+
+    def state(self) -> tuple[dict, np.ndarray]:
+        """What a checkpoint keeps to rebuild this list (:meth:`build` with them gives it to
+        the last bit): the grid's box and reach, and the build positions."""
+        return {"lower": self.box[0], "upper": self.box[1], "reach": self.grid.reach}, self.x_build
