@@ -483,10 +483,13 @@ def check_grid(case: Case, lower, upper, size: float) -> float:
 # the speed the estimates assume: benchmark-dam-break ran at 7.8·10⁶ particle-steps/s on the
 # project's 2 cores (benchmarks/RESULTS.md), ~3.9·10⁶ per thread
 RATE_PER_THREAD = 3.9e6
-# 3D: benchmark-dam-break-3d ran at 8.7·10⁵ particle-steps/s on 2 threads (benchmarks/RESULTS.md), and
-# 294 B per particle above the interpreter's floor at 1.03·10⁷ particles
-RATE_PER_THREAD_3D = 4.3e5
-BYTES_PER_PARTICLE_3D = 300
+# 3D: benchmark-dam-break-3d on its pair list ran at 2.1·10⁶ particle-steps/s on 2 threads of a
+# machine 1.48× faster than the one of the 2D figure (1.9·10⁶ at 10⁷ particles; benchmarks/RESULTS.md),
+# ~7·10⁵ per thread on that one; 777 B per particle above the interpreter's floor at 1.03·10⁷
+# particles with the list, 294 B without it (sph.pair_list_skin = 0)
+RATE_PER_THREAD_3D = 7.0e5
+BYTES_PER_PARTICLE_3D = 780
+BYTES_PER_PARTICLE_3D_CELLS = 300
 # memory: ~160 MiB of Python, NumPy and Numba, ~190 B per particle above it at 10⁶ particles
 # (benchmarks/RESULTS.md: 347 B/p in all; python -m benchmarks.measure --floor), 4 B per cell
 BASE_MEMORY = 160 * 2 ** 20
@@ -571,7 +574,9 @@ def estimate(case: Case, threads: int) -> Estimate:
         fluid = max(volume, 0.0) / dx ** 3
         walls = len(tank.wall_particles(spacing, d.walls.layers, d.walls.first_offset)) + \
             sum(len(solid.wall_particles(spacing, d.walls.layers, d.walls.first_offset)) for _, solid in pieces)
-        per_particle, rate = BYTES_PER_PARTICLE_3D, RATE_PER_THREAD_3D
+        listed = case.sph.pair_list_skin != 0 and not case.sph.variable_h and case.sph.neighbors == "cell_list"
+        per_particle = BYTES_PER_PARTICLE_3D if listed else BYTES_PER_PARTICLE_3D_CELLS
+        rate = RATE_PER_THREAD_3D
     else:
         fluid_area = sum(polygon_area(clip_polygon(tank.vertices, box)) for box in d.fill_boxes)
         baffles = [polygon for b in case.baffle for polygon in baffle_polygons(b, tank)]
