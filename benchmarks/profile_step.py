@@ -3,7 +3,8 @@
     python -m benchmarks.profile_step [CASE] [--dx DX] [--repeat N]
 
 Each part of a leap-frog step is called ``--repeat`` times on the running state (after 20
-settling steps) and its mean time printed; the pair loop is also timed in its gather form
+settling steps, or from ``--at`` T seconds on) and its mean time printed (with a pair list, its loop and
+its build too); the pair loop is also timed in its gather form
 (each pair twice, the reference of the tests) and with float32 copies of the per-particle
 arrays other than positions (the float32 experiment of benchmarks/RESULTS.md), with the
 largest relative change of the rates that float32 causes.
@@ -57,6 +58,11 @@ def main() -> None:
         "re-sort by cell (every sort_interval steps)": lambda: e.sort_by_cell(follow),
         "equation of state": lambda: update_pressure(s.rho, s.p, r.c, d.rho0, d.tait_b, d.gamma, d.sound_speed),
         "pair loop (each pair once)": lambda: compute_rates(*args_rates(), *out, work=e._pair_work),
+        **({} if e.pairs is None else {  # the build first: the re-sort above leaves no list
+            "pair list build (every few steps)": lambda: e.pairs.build(s.x, s.kind, e.grid.lower, e.grid.upper,
+                                                                       e.grid.reach),
+            "pair loop on the pair list (the 3D default)": lambda: compute_rates(*args_rates(), *out,
+                                                                                 work=e._pair_work, pairs=e.pairs)}),
         "pair loop, gather form (each pair twice)": lambda: compute_rates_gather(*args_rates(), *out_gather),
         "adaptive time step": e.time_step,
     }

@@ -467,9 +467,12 @@ class Engine:
     def sort_by_cell(self, follow=()) -> None:
         """Permute all per-particle arrays (and those in ``follow``) into cell order (memory
         locality in the pair loop), in place: no array is copied (see
-        :func:`~sloshsph.state.permute_in_place`)."""
+        :func:`~sloshsph.state.permute_in_place`).  A pair list no longer fits the new order:
+        the next evaluation rebuilds it."""
         permute_in_place(self.per_particle_arrays(follow), self.grid.order)
         self.grid.build(self.particles.x)
+        if self.pairs is not None:
+            self.pairs.grid = None
 
     # ------------------------------------------------------------------------------------
     # health, the box, removal

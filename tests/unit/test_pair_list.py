@@ -174,3 +174,22 @@ def test_the_strips_of_a_colour_are_dealt_to_the_threads_by_their_work(nthreads)
         assert load.max() <= max(runs)
         if nthreads == 2:
             assert load.max() < 1.05 * load.sum() / 2 < 0.8 * max(runs)  # here: even to 5 %, the runs not
+
+
+def test_a_re_sort_leaves_no_list_that_points_at_the_old_order():
+    """Engine.sort_by_cell permutes the particles: the list (indices of the old order) is
+    dropped, and the next evaluation builds one that gives the cells' rates again."""
+    from sloshsph.setup import resolve_case
+    from sloshsph.simulation import build_parts
+    parts = build_parts(resolve_case("benchmark-dam-break-3d", ["output.snapshots=false"], dx=0.04))
+    e, t = parts.engine, 0.0
+    for _ in range(5):
+        t += parts.integrator.step(parts.state, e.particles, e, t)
+    e.sort_by_cell(parts.state.per_particle(e.particles))
+    assert not e.pairs.valid_for(e.particles.x)
+    e.evaluate()
+    listed = e.rates_now.acc.copy()
+    pairs, e.pairs = e.pairs, None
+    e.evaluate()
+    assert np.max(np.abs(listed - e.rates_now.acc)) <= 1e-9 * np.max(np.abs(e.rates_now.acc))
+    e.pairs = pairs
