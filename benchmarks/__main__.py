@@ -57,6 +57,7 @@ DUALSPHYSICS = {"wall": 40.5, "steps": 6320, "rate": 3.27e6}
 # DualSPHysics 5.4 (CPU, 2 threads) on this machine, 3D dam break of issue 21: 124 621 particles
 # (70 800 fluid, 53 821 wall), 2 090 steps to 0.2 s in 430–433 s
 DUALSPHYSICS_3D = {"wall": 431.5, "steps": 2090, "particles": 124621, "rate": 6.0e5}
+CELLS_3D_RATE = 8.66e5  # sloshsph's cells on that machine (2026-12-20), the yardstick of other machines
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -173,10 +174,22 @@ def main() -> None:
 
 def three_d_part(t: int, quick: bool, show, passes: int = 3) -> None:
     """The 3D yardstick to its end, then the 3D cost per particle-step at growing sizes."""
-    runs = [measure("benchmark-dam-break-3d", full=True, threads=t) for _ in range(passes)]
-    best = fastest(runs)
+    cells_runs, runs = [], []
+    for k in range(passes):  # the default (a pair list) and the cells, alternated
+        for variant in _pass_order(["list", "cells"], k):
+            if variant == "list":
+                runs.append(measure("benchmark-dam-break-3d", full=True, threads=t))
+            else:
+                cells_runs.append(measure("benchmark-dam-break-3d", full=True, threads=t,
+                                          overrides=["sph.pair_list_skin=0"]))
+    best, cells = fastest(runs), fastest(cells_runs)
     show("benchmark-dam-break-3d (0.2 s, as specified)", best,
-         f"{best['rate'] / DUALSPHYSICS_3D['rate']:.2f}× DualSPHysics")
+         f"{best['rate'] / DUALSPHYSICS_3D['rate']:.2f}× DualSPHysics' figure")
+    # DualSPHysics ran on the project's machine of 2026-12-20, where the cells ran at 8.66e5: on
+    # another machine the cells' speed here rescales its figure (benchmarks/RESULTS.md)
+    show("benchmark-dam-break-3d, the cells (sph.pair_list_skin = 0)", cells,
+         f"list / cells {best['rate'] / cells['rate']:.2f}; DualSPHysics rescaled by the cells' "
+         f"{cells['rate'] / CELLS_3D_RATE:.2f}: {best['rate'] / cells['rate'] * CELLS_3D_RATE / DUALSPHYSICS_3D['rate']:.2f}×")
     print(f"  steps to 0.2 s: {best['steps']} (DualSPHysics: {DUALSPHYSICS_3D['steps']}, "
           f"{100 * (best['steps'] / DUALSPHYSICS_3D['steps'] - 1):+.1f} %); compile/load {best['compile']:.2f} s; "
           "wall s of the runs: " + ", ".join(f"{r['wall']:.2f}" for r in runs), flush=True)
