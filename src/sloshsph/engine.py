@@ -30,12 +30,13 @@ from .geometry3d import box_fluid_particles, mode_velocity_3d, surface_above_3d
 from .motion import build_motion
 from .neighbors import CellGrid
 from .physics.eos import hydrostatic_density, update_pressure
-from .physics.pair_list import PAIR_LIST_SKIN, PairList
+from .physics.pair_list import PairList
 from .physics.rates import (DIFFUSION_ANTUONO, KGC, RIEMANN, NoPullConstants, PairConstants, compute_rates,
                             summation_density, wall_loads)
 from .physics.renormalisation import width as corrections_width
 from .physics.shifting import SHIFT_LIND, SHIFTING, add_shifting
-from .setup import Case, body_names, box_corners, check_grid, grid_margin, solids, spray_room, sweep_box
+from .setup import (Case, body_names, box_corners, check_grid, grid_margin, pair_list_skin, solids, spray_room,
+                    sweep_box)
 from .state import FLUID, WALL, Particles, permute_in_place
 from .structure import body_totals, body_totals_3d
 
@@ -244,13 +245,10 @@ class Engine:
         self._grid_check = None  # (pose, room, arm) of the last full check of a grid that follows the tank
         self.grid = self._make_grid()
         self.steps_since_sort = 0
-        skin = sph.pair_list_skin
-        if skin == "auto":
-            skin = PAIR_LIST_SKIN if d.dim == 3 else 0.0
         # a Verlet list of the pairs (physics.pair_list) within the largest support radius and the
-        # skin: with the cells, and h constant in time (each pair's own h_ij decides in the loop)
-        self.pairs = PairList(self.support_radius(), float(skin) * self.support_radius()) \
-            if skin and not sph.variable_h and sph.neighbors == "cell_list" else None
+        # skin (each pair's own h_ij decides in the loop)
+        skin = pair_list_skin(case)
+        self.pairs = PairList(self.support_radius(), skin * self.support_radius()) if skin else None
         self.place_walls(0.0, move_fluid=True)
         if not np.any(s.v_slide[s.kind == WALL]):
             s.v_slide = np.zeros((0, dim))  # fluid's initial velocities are in v now; no wall slides
@@ -472,7 +470,7 @@ class Engine:
         permute_in_place(self.per_particle_arrays(follow), self.grid.order)
         self.grid.build(self.particles.x)
         if self.pairs is not None:
-            self.pairs.grid = None
+            self.pairs.invalidate()
 
     # ------------------------------------------------------------------------------------
     # health, the box, removal
@@ -549,7 +547,7 @@ class Engine:
                                  np.zeros(n, g.cell_of.dtype))
         self.grid.build(particles.x)
         if self.pairs is not None:
-            self.pairs.grid = None  # rebuilt at the next evaluation, or now from the checkpoint's build
+            self.pairs.invalidate()  # rebuilt at the next evaluation, or now from the checkpoint's build
             if pair_list is not None:
                 box, x_build = pair_list
                 self.pairs.build(x_build, particles.kind, box["lower"], box["upper"], box["reach"])

@@ -28,6 +28,7 @@ from .kernels import KERNELS, Kernel
 from .frames import transform
 from .motion import Motion, Table, build_motion
 from .physics.eos import tait_b
+from .physics.pair_list import PAIR_LIST_SKIN
 from .physics.rates import DIFFUSION
 
 
@@ -497,6 +498,19 @@ BYTES_PER_PARTICLE = 200
 BYTES_PER_CELL = 4
 
 
+def pair_list_skin(case: Case) -> float:
+    """The skin of the run's pair list as a fraction of the support radius
+    (:mod:`sloshsph.physics.pair_list`), 0 where it finds its pairs in the cells at every
+    evaluation: ``sph.pair_list_skin`` (``auto``: 0.1 in 3D, 0 in 2D), and no list where h
+    changes during the run or with the all-pair search."""
+    sph = case.sph
+    if sph.variable_h or sph.neighbors != "cell_list":
+        return 0.0
+    if sph.pair_list_skin == "auto":
+        return PAIR_LIST_SKIN if case.derived.dim == 3 else 0.0
+    return float(sph.pair_list_skin)
+
+
 @dataclass(frozen=True)
 class Estimate:
     """What a run will take, estimated before its particles are built.
@@ -574,8 +588,7 @@ def estimate(case: Case, threads: int) -> Estimate:
         fluid = max(volume, 0.0) / dx ** 3
         walls = len(tank.wall_particles(spacing, d.walls.layers, d.walls.first_offset)) + \
             sum(len(solid.wall_particles(spacing, d.walls.layers, d.walls.first_offset)) for _, solid in pieces)
-        listed = case.sph.pair_list_skin != 0 and not case.sph.variable_h and case.sph.neighbors == "cell_list"
-        per_particle = BYTES_PER_PARTICLE_3D if listed else BYTES_PER_PARTICLE_3D_CELLS
+        per_particle = BYTES_PER_PARTICLE_3D if pair_list_skin(case) else BYTES_PER_PARTICLE_3D_CELLS
         rate = RATE_PER_THREAD_3D
     else:
         fluid_area = sum(polygon_area(clip_polygon(tank.vertices, box)) for box in d.fill_boxes)

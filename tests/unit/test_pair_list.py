@@ -178,7 +178,9 @@ def test_the_strips_of_a_colour_are_dealt_to_the_threads_by_their_work(nthreads)
 
 def test_a_re_sort_leaves_no_list_that_points_at_the_old_order():
     """Engine.sort_by_cell permutes the particles: the list (indices of the old order) is
-    dropped, and the next evaluation builds one that gives the cells' rates again."""
+    dropped, and the next evaluation builds one that gives the cells' rates again (1e-9 of the
+    largest acceleration: the same pairs summed in another order; a list left pointing at the
+    old order would pair the wrong particles, an error of the order of the accelerations)."""
     from sloshsph.setup import resolve_case
     from sloshsph.simulation import build_parts
     parts = build_parts(resolve_case("benchmark-dam-break-3d", ["output.snapshots=false"], dx=0.04))

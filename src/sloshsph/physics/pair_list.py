@@ -121,6 +121,11 @@ class PairList:
         self.box = ([], [])
         self.builds = 0
 
+    def invalidate(self) -> None:
+        """Drop the list (the particles were permuted or replaced): the next
+        :meth:`valid_for` is False."""
+        self.grid = None
+
     def valid_for(self, x: np.ndarray) -> bool:
         """Whether the list still holds every pair within ``radius`` of the positions ``x``: the
         same particles, and no two closer by more than the skin since the build (each moved by

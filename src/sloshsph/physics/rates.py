@@ -574,24 +574,29 @@ def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_st
     return c_mu
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _strip_range(cell_start, slab, width, ncx, s):
+    """The positions ``lo:hi`` of ``order`` of strip ``s``'s particles: cells are numbered slab
+    by slab (``slab`` cells with the same first-axis index: a 2D grid column)."""
+    return cell_start[s * width * slab], cell_start[min((s + 1) * width, ncx) * slab]
+
+
 @njit(cache=True, error_model="numpy")
 def _balance(cell_start, slab, width, ncx, nstrips, colour, nthreads, bounds):
     """Split the strips of one colour (colour, colour + 2, …) into ``nthreads`` runs of
     consecutive strips holding about equal numbers of particles: ``bounds[t]:bounds[t+1]``
-    are thread t's strip numbers k (strip colour + 2k).  Cells are numbered slab by slab (``slab``
-    cells with the same first-axis index: a 2D grid column),
-    so a strip's particle count is the difference of two ``cell_start`` entries."""
+    are thread t's strip numbers k (strip colour + 2k) (:func:`_strip_range`)."""
     count = (nstrips - colour + 1) // 2
     total = 0
     for k in range(count):
-        s = colour + 2 * k
-        total += cell_start[min((s + 1) * width, ncx) * slab] - cell_start[s * width * slab]
+        lo, hi = _strip_range(cell_start, slab, width, ncx, colour + 2 * k)
+        total += hi - lo
     bounds[0] = 0
     t = 1
     acc = 0
     for k in range(count):
-        s = colour + 2 * k
-        acc += cell_start[min((s + 1) * width, ncx) * slab] - cell_start[s * width * slab]
+        lo, hi = _strip_range(cell_start, slab, width, ncx, colour + 2 * k)
+        acc += hi - lo
         while t < nthreads and acc * nthreads >= t * total:
             bounds[t] = k + 1
             t += 1
@@ -613,9 +618,7 @@ def _share(cell_start, slab, width, ncx, nstrips, colour, nthreads, owner, pair_
     count = (nstrips - colour + 1) // 2
     work = np.empty(count, np.int64)
     for k in range(count):
-        s = colour + 2 * k
-        lo = cell_start[s * width * slab]
-        hi = cell_start[min((s + 1) * width, ncx) * slab]
+        lo, hi = _strip_range(cell_start, slab, width, ncx, colour + 2 * k)
         work[k] = (hi - lo) + (pair_start[hi] - pair_start[lo])
     load = np.zeros(nthreads, np.int64)
     for k in np.argsort(-work, kind="mergesort"):
