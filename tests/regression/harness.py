@@ -19,7 +19,9 @@ CPU model, as LLVM names it, and the same Numba and llvmlite): a refactoring mus
 single floating-point operation of the physics.  On another CPU, LLVM may fuse or order the
 fast-math arithmetic differently, so there the histories and state statistics are compared to
 a relative 1e-6 (the 50-step runs are short enough for round-off differences to stay far below
-that) and the hashes are reported, not judged.
+that) and the hashes are reported, not judged.  A force or moment component is judged on the
+scale of its body's largest force (moment) component (:func:`load_scales`): the components a
+symmetric tank has none of are round-off, ~1e-14 of the force, on every CPU differently.
 
 All cases run in one child process of the test (``_runs``): the time loop then runs kernels
 loaded from Numba's cache, as ``sloshsph run`` does, never kernels that the test process
@@ -135,16 +137,57 @@ def _close(a, b, rtol: float, floor: float = 1e-300) -> bool:
     return a == b
 
 
+def _load_group(key: str) -> str:
+    """The body and kind of a force column ("tank_fy" → "tank_f", "baffle1_mz" → "baffle1_m")."""
+    body, _, component = key.rpartition("_")
+    return f"{body}_{component[:1]}"
+
+
+def load_scales(*records: dict) -> dict[str, float]:
+    """The largest magnitude of each body's force components together, and of its moments,
+    over the force histories and the summary's ``force_max`` of ``records``: a component that
+    is zero in exact arithmetic (the cross-tank force of a symmetric tank, ~1e-14 N beside a
+    force of 0.03 N) is judged on its body's scale, where its round-off belongs, not on its own
+    history's, which is round-off alone and differs wholly between CPUs.  A body's moments are
+    judged on at least its forces' scale times the extent of the particle positions (the
+    lever arm the round-off of a force has), as the moments of a tank that holds none (a still
+    tank about its centre) are round-off too."""
+    scales: dict[str, float] = {}
+    length = 0.0
+    for record in records:
+        x = record.get("state", {}).get("x", {})
+        if "min" in x and "max" in x:
+            length = max(length, float(x["max"]) - float(x["min"]))
+        columns = dict(record.get("forces", {}))
+        columns.update({k: [v] for k, v in (record.get("summary", {}).get("force_max") or {}).items()})
+        for key, values in columns.items():
+            finite = [abs(v) for v in values if isinstance(v, float) and math.isfinite(v)]
+            group = _load_group(key)
+            scales[group] = max(scales.get(group, 0.0), max(finite, default=0.0))
+    for group in [g for g in scales if g.endswith("_m")]:
+        scales[group] = max(scales[group], scales.get(group[:-1] + "f", 0.0) * length)
+    return scales
+
+
 def differences(new: dict, old: dict, exact: bool) -> list[str]:
     """What differs between a fresh record and the stored one (empty: the same)."""
     out = []
     rtol = 0.0 if exact else 1e-6
+    scales = load_scales(new, old)
     for part in ("summary", "probes", "forces"):
         a, b = new[part], old[part]
         for key in sorted(set(a) | set(b)):
             if key not in a or key not in b:
                 out.append(f"{part}.{key}: present in only one of the two")
-            elif not _close(a[key], b[key], rtol):
+                continue
+            if part == "forces":
+                same = _close(a[key], b[key], rtol, scales.get(_load_group(key), 1e-300))
+            elif part == "summary" and key == "force_max" and isinstance(a[key], dict) and isinstance(b[key], dict):
+                same = a[key].keys() == b[key].keys() and all(
+                    _close(a[key][k], b[key][k], rtol, scales.get(_load_group(k), 1e-300)) for k in a[key])
+            else:
+                same = _close(a[key], b[key], rtol)
+            if not same:
                 worst = ""
                 if isinstance(a[key], list) and isinstance(b[key], list) and len(a[key]) == len(b[key]):
                     x, y = np.asarray(a[key], float), np.asarray(b[key], float)
