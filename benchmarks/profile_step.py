@@ -20,6 +20,7 @@ from benchmarks.evaluate_times import best_time
 from sloshsph.physics.eos import update_pressure
 from sloshsph.physics.rates import compute_rates, compute_rates_gather
 from sloshsph.setup import resolve_case
+from sloshsph.state import FLUID
 from sloshsph.simulation import build_parts
 
 
@@ -56,6 +57,10 @@ def main() -> None:
         "whole step (leap-frog)": lambda: integrator.step(state, s, e, t),
         "cell binning": lambda: e.grid.build(s.x),
         "re-sort by cell (every sort_interval steps)": lambda: e.sort_by_cell(follow),
+        "wall treatment's prepare (walls' p, ρ)": lambda: e.treatment.prepare(
+            s, r.wall_acc, r.v_visc, e.grid, e.constants.kid, e.kernel.support, e.constants.symmetrize_max, e.gravity,
+            (d.rho0, d.tait_b, d.gamma), case.sph.no_slip, case.sph, **e._ghost_pose),
+        "the fluid's own binning (prepare's part)": lambda: e.grid.of_kind(s.kind, FLUID),
         "equation of state": lambda: update_pressure(s.rho, s.p, r.c, d.rho0, d.tait_b, d.gamma, d.sound_speed),
         "pair loop (each pair once)": lambda: compute_rates(*args_rates(), *out, work=e._pair_work),
         **({} if e.pairs is None else {  # the build first: the re-sort above leaves no list

@@ -66,6 +66,8 @@ class CellGrid:
     cell_start: np.ndarray
     order: np.ndarray
     cell_of: np.ndarray
+    kind_start: np.ndarray | None = None  # the cells of one kind of particle (:meth:`of_kind`)
+    kind_order: np.ndarray | None = None
 
     @classmethod
     def covering(cls, lower, upper, radius: float, n: int, single_cell: bool = False,
@@ -109,6 +111,22 @@ class CellGrid:
             self.order = np.zeros(x.shape[0], INDEX_DTYPE)
             self.cell_of = np.zeros(x.shape[0], INDEX_DTYPE)
         bin_particles(x, self.origin, 1.0 / self.size, self.counts, self.cell_of, self.cell_start, self.order)
+
+    def of_kind(self, kind: np.ndarray, value: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(cell_start, order)`` of the particles whose ``kind`` is ``value`` alone, in the
+        same cells and, within each cell, the same order as the full grid's (so a loop over
+        them sums in the order the full grid's loop with a kind test does, to the last bit);
+        rebuilt from the current binning at each call.  The wall treatments that read the fluid
+        around each wall particle (Adami's extrapolation, mDBC's ghost nodes) walk these: the
+        wall particles a full cell walk would visit and skip are most of the candidates near
+        a wall (three layers of them), and a dry wall particle's block then holds no one."""
+        cells = self.cell_start.shape[0]
+        if self.kind_start is None or self.kind_start.shape[0] != cells:
+            self.kind_start = np.zeros(cells, np.int32)
+        if self.kind_order is None or self.kind_order.shape[0] != self.order.shape[0]:
+            self.kind_order = np.zeros(self.order.shape[0], INDEX_DTYPE)
+        select_kind(kind, value, self.cell_start, self.order, self.kind_start, self.kind_order)
+        return self.kind_start, self.kind_order
 
     def arrays(self):
         """The arguments the Numba pair loops take, in their order: ``cell_of``,
@@ -169,6 +187,35 @@ def bin_particles(x, origin, inv_size, counts, cell_of, cell_start, order):
         c = cell_of[i]
         cell_start[c] -= 1
         order[cell_start[c]] = i
+
+
+@njit(cache=True, parallel=True)
+def select_kind(kind, value, cell_start, order, kind_start, kind_order):
+    """The binning of the particles with ``kind == value`` alone (:meth:`CellGrid.of_kind`):
+    ``kind_start``/``kind_order`` as ``cell_start``/``order``, each cell's particles in the
+    full grid's order.  Each cell counts its own in parallel, a prefix sum (in parallel
+    blocks on large grids, as :func:`bin_particles`) turns the counts into starts, and each
+    cell copies its own."""
+    ncells = cell_start.shape[0] - 1
+    for c in prange(ncells):
+        count = 0
+        for k in range(cell_start[c], cell_start[c + 1]):
+            if kind[order[k]] == value:
+                count += 1
+        kind_start[c + 1] = count
+    kind_start[0] = 0
+    if ncells >= PARALLEL_CELLS:
+        _inclusive_scan(kind_start[1:], ncells)
+    else:
+        for c in range(ncells):
+            kind_start[c + 1] += kind_start[c]
+    for c in prange(ncells):
+        slot = kind_start[c]
+        for k in range(cell_start[c], cell_start[c + 1]):
+            j = order[k]
+            if kind[j] == value:
+                kind_order[slot] = j
+                slot += 1
 
 
 @njit(cache=True, parallel=True)

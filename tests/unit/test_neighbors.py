@@ -76,6 +76,28 @@ def test_binning_is_a_stable_counting_sort_with_unsigned_indices():
     assert grid.order.dtype.kind == grid.cell_of.dtype.kind == "u"
 
 
+@pytest.mark.parametrize("dim, radius", [(2, 0.1), (3, 0.1), (3, 0.018)], ids=["2d", "3d", "3d-large-grid"])
+def test_the_binning_of_one_kind_is_the_full_binning_filtered(dim, radius):
+    """``of_kind`` (what the walls' fluid reads walk) lists in each cell exactly the particles of
+    that kind, in the full binning's order (exact: integers), and is rebuilt after each build;
+    radius 0.018: 1.4·10⁶ cells, past PARALLEL_CELLS (the blocked prefix sum)."""
+    rng = np.random.default_rng(dim)
+    x = rng.uniform(-0.05, 1.05, size=(4000, dim))
+    kind = rng.integers(0, 3, x.shape[0]).astype(np.int8)
+    grid = CellGrid.covering((0.0,) * dim, (1.0,) * dim, radius, x.shape[0])
+    for _ in range(2):
+        grid.build(x)
+        start, order = grid.of_kind(kind, 1)
+        keep = kind[grid.order] == 1
+        np.testing.assert_array_equal(order[:np.count_nonzero(kind == 1)], grid.order[keep])
+        # each cell's count of that kind: the full binning's cells, counted
+        cell_of_sorted = np.repeat(np.arange(grid.cell_start.shape[0] - 1), np.diff(grid.cell_start))
+        counts = np.bincount(cell_of_sorted[keep], minlength=grid.cell_start.shape[0] - 1)
+        np.testing.assert_array_equal(start, np.concatenate([[0], np.cumsum(counts)]))
+        assert start.dtype == grid.cell_start.dtype and order.dtype == grid.order.dtype
+        x = rng.uniform(-0.05, 1.05, size=x.shape)
+
+
 def test_cell_numbering_in_three_dimensions():
     """The numbering is written for any dimension: in 3D cell (cx, cy, cz) is
     (cx·ny + cy)·nz + cz, the first axis slowest, and the binning still sorts stably."""

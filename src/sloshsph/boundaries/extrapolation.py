@@ -28,12 +28,14 @@ from ..vectors import row, set_row, vadd, vdiv, vdot, vscale, vsub, vzero
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def extrapolate_wall_pressure(x, v, rho, p, h, kind, wall_acc, v_visc, no_slip, cell_of, cell_start, order, like,
-                              reach, kid, support, symmetrize_max, gravity, rho0, b, gamma, p_floor):
+def extrapolate_wall_pressure(x, v, rho, p, h, kind, wall_acc, v_visc, no_slip, cell_of, fluid_start, fluid_order,
+                              like, reach, kid, support, symmetrize_max, gravity, rho0, b, gamma, p_floor):
     """Set ``p``, ``rho`` and the viscous velocity ``v_visc`` of every wall particle from its
     fluid neighbours (in place); fluid particles get ``v_visc = v``.  The pressure is kept
     ≥ ``p_floor`` (−0.99·B with tension, the default, where the inverse equation of state still
-    has a density; 0 where a wall never pulls, ``sph.wall_tension = false``)."""
+    has a density; 0 where a wall never pulls, ``sph.wall_tension = false``).  ``cell_of``: the
+    grid's cell of every particle; ``fluid_start``, ``fluid_order``: the binning of the fluid
+    particles alone (:meth:`sloshsph.neighbors.CellGrid.of_kind`)."""
     n = x.shape[0]
     dim = len(like)
     support2 = support * support
@@ -48,11 +50,9 @@ def extrapolate_wall_pressure(x, v, rho, p, h, kind, wall_acc, v_visc, no_slip, 
         sum_v = vzero(like)
         sum_r = vzero(like)
         for part in range(block_slices(like, reach)):
-            start, stop = block_slice(cell_of[i], part, like, cell_start, reach)
+            start, stop = block_slice(cell_of[i], part, like, fluid_start, reach)
             for k in range(start, stop):
-                j = order[k]
-                if kind[j] != FLUID:
-                    continue
+                j = fluid_order[k]
                 xij = vsub(x_i, row(x, j, like))
                 r2 = vdot(xij, xij)
                 hij = pair_smoothing_length(h[i], h[j], symmetrize_max)

@@ -22,7 +22,12 @@ the system is near singular (|det| < 10⁻³ in those units: a ghost with few fl
 at a free surface) the Shepard mean ρ_g = Σ m_j W_gj / Σ V_j W_gj stands for ρ_w, as in
 English et al.; a ghost without fluid neighbours gives ρ0.  The pressure follows from the
 equation of state.  As DualSPHysics keeps the density of its dynamic boundary particles ≥ ρ0,
-ρ_w ≥ ρ0: a wall never attracts.  The walls move with their prescribed velocity, which the
+ρ_w ≥ ρ0: a wall never attracts.  The reads walk the cells of the fluid particles alone
+(:meth:`sloshsph.neighbors.CellGrid.of_kind`), not the wall particles around each ghost.
+(Skipping the ghosts of wall particles no fluid particle reaches — a dry wall, at rest the
+third row — was tried and left out: the equation of state gives the walls' sound speed before
+this read, from the previous one, so a wall particle that comes into reach would bring the
+artificial viscosity another c than it does now, and the results would change.)  The walls move with their prescribed velocity, which the
 viscous terms see (no-slip image velocities are not part of the 2022 scheme).
 
 English et al. introduce it against the dynamic walls' gap: a dynamic wall's density rises
@@ -73,8 +78,9 @@ class ModifiedDynamic(WallTreatment):
         dim = s.dim
         rot = np.ascontiguousarray(np.eye(dim) if rotation is None else rotation, dtype=float).reshape(1, dim * dim)
         rho0, b, gamma = eos
-        cell_of, cell_start, order, counts, reach = grid.arrays()
-        mirrored_wall_density(s.x, s.m, s.rho, s.p, s.h, s.kind, s.ghost, rot, cell_start, order, counts, reach,
+        fluid_start, fluid_order = grid.of_kind(s.kind, FLUID)
+        mirrored_wall_density(s.x, s.m, s.rho, s.p, s.h, s.kind, s.ghost, rot, fluid_start, fluid_order,
+                              grid.counts, grid.reach,
                               grid.origin, 1.0 / grid.size, kernel_id, support, symmetrize_max, rho0, b, gamma,
                               DET_MIN)
 
@@ -83,10 +89,12 @@ TREATMENT = ModifiedDynamic()
 
 
 @njit(cache=True, error_model="numpy", fastmath=True, parallel=True)
-def mirrored_wall_density(x, m, rho, p, h, kind, ghost, rot, cell_start, order, like, reach, origin, inv_size,
-                          kid, support, symmetrize_max, rho0, b, gamma, det_min):
+def mirrored_wall_density(x, m, rho, p, h, kind, ghost, rot, fluid_start, fluid_order, like, reach, origin,
+                          inv_size, kid, support, symmetrize_max, rho0, b, gamma, det_min):
     """Set ``rho`` and ``p`` of every wall particle from the fluid at its ghost node
-    x_g = x_w + R·``ghost`` (in place; module docstring).  ``rot``: R row by row, (1, dim²)."""
+    x_g = x_w + R·``ghost`` (in place; module docstring).  ``rot``: R row by row, (1, dim²);
+    ``fluid_start``, ``fluid_order``: the binning of the fluid particles alone
+    (:meth:`sloshsph.neighbors.CellGrid.of_kind`)."""
     n = x.shape[0]
     dim = len(like)
     size = dim + 1
@@ -97,12 +105,12 @@ def mirrored_wall_density(x, m, rho, p, h, kind, ghost, rot, cell_start, order, 
         rhs = np.empty(size)
         for i in range(chunk * CHUNK, min(n, (chunk + 1) * CHUNK)):
             if kind[i] != FLUID:
-                _wall_density(i, x, m, rho, p, h, kind, ghost, rot, cell_start, order, like, reach, origin,
+                _wall_density(i, x, m, rho, p, h, ghost, rot, fluid_start, fluid_order, like, reach, origin,
                               inv_size, kid, support2, symmetrize_max, rho0, b, gamma, det_min, a, rhs)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def _wall_density(i, x, m, rho, p, h, kind, ghost, rot, cell_start, order, like, reach, origin, inv_size, kid,
+def _wall_density(i, x, m, rho, p, h, ghost, rot, fluid_start, fluid_order, like, reach, origin, inv_size, kid,
                   support2, symmetrize_max, rho0, b, gamma, det_min, a, rhs):
     """:func:`mirrored_wall_density` for wall particle ``i``; ``a``, ``rhs``: scratch."""
     dim = len(like)
@@ -114,11 +122,9 @@ def _wall_density(i, x, m, rho, p, h, kind, ghost, rot, cell_start, order, like,
     rhs[:] = 0.0
     cell = cell_index(x_g, origin, inv_size, like)
     for part in range(block_slices(like, reach)):
-        start, stop = block_slice(cell, part, like, cell_start, reach)
+        start, stop = block_slice(cell, part, like, fluid_start, reach)
         for k in range(start, stop):
-            j = order[k]
-            if kind[j] != FLUID:
-                continue
+            j = fluid_order[k]
             x_jg = vsub(row(x, j, like), x_g)
             r2 = vdot(x_jg, x_jg)
             hij = pair_smoothing_length(h[i], h[j], symmetrize_max)

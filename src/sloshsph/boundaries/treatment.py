@@ -29,6 +29,7 @@ from typing import NamedTuple
 from numba import njit
 
 from ..physics.repulsion import register_law
+from ..state import FLUID
 from .extrapolation import extrapolate_wall_pressure
 
 
@@ -138,8 +139,9 @@ class WallTreatment:
             return
         s = particles
         rho0, b, gamma = eos
-        extrapolate_wall_pressure(s.x, s.v, s.rho, s.p, s.h, s.kind, wall_acc, v_visc, no_slip, *grid.arrays(),
-                                  kernel_id, support, symmetrize_max, gravity, rho0, b, gamma,
+        fluid_start, fluid_order = grid.of_kind(s.kind, FLUID)
+        extrapolate_wall_pressure(s.x, s.v, s.rho, s.p, s.h, s.kind, wall_acc, v_visc, no_slip, grid.cell_of,
+                                  fluid_start, fluid_order, grid.counts, grid.reach, kernel_id, support, symmetrize_max, gravity, rho0, b, gamma,
                                   -0.99 * b if sph.wall_tension else 0.0)
 
 
