@@ -155,11 +155,11 @@ def run(case: Case, out: str | Path | None = None, *, progress: bool | None = No
     if out is not None and out.exists() and not out.is_dir():
         raise OutputError(f"--output: {out} exists and is not a folder")
     config_text = case_to_toml(case)
-    snapshots = None
-    if out is not None and case.output.snapshots:
-        def snapshots(keep_first):
-            return SnapshotWriter(out / "snapshots.h5", {"case": case.case.name, "version": __version__},
-                                  keep_first=keep_first)
+    def snapshot_writer(keep_first):
+        return SnapshotWriter(out / "snapshots.h5", {"case": case.case.name, "version": __version__},
+                              keep_first=keep_first)
+
+    snapshots = snapshot_writer if out is not None and case.output.snapshots else None
 
     def start():
         if out is None:

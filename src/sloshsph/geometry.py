@@ -18,7 +18,7 @@ from numba import njit, prange
 
 from .errors import GeometryError
 from .frames import tank_frame_point
-from .geometry3d import (_inside_polygon, box_faces, box_tank, clip_polygon, cylinder_tank, mesh_tank, nearest_face,
+from .geometry3d import (box_faces, box_tank, clip_polygon, cylinder_tank, inside_polygon, mesh_tank, nearest_face,
                          polygon_area, prismatic_tank, solid_box_particles)
 
 
@@ -825,6 +825,6 @@ def _sample_face(face: np.ndarray, spacing: float) -> np.ndarray:
     gw = lo[1] + spacing * np.arange(int(np.ceil((hi[1] - lo[1]) / spacing)) + 1)
     uu, ww = np.meshgrid(gu, gw, indexing="ij")
     grid = np.column_stack([uu.ravel(), ww.ravel()])
-    grid = grid[_inside_polygon(grid, flat)]
+    grid = grid[inside_polygon(grid, flat)]
     edges = sample_polyline(face, True, spacing)
     return np.concatenate([centre + grid[:, :1] * u + grid[:, 1:] * w, edges])

@@ -172,7 +172,7 @@ def _segments_distance(points: np.ndarray, verts: np.ndarray) -> np.ndarray:
     return best
 
 
-def _inside_polygon(points: np.ndarray, verts: np.ndarray) -> np.ndarray:
+def inside_polygon(points: np.ndarray, verts: np.ndarray) -> np.ndarray:
     """Crossing-number test (even–odd rule; O'Rourke 1998, §7.4) of 2D points."""
     inside = np.zeros(len(points), bool)
     px, py = points[:, 0], points[:, 1]
@@ -233,7 +233,7 @@ class PrismaticTank(SolidTank):
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         yz = points[:, 1:]
         d2 = _segments_distance(yz, self.section)
-        d2 = np.where(_inside_polygon(yz, self.section), -d2, d2)
+        d2 = np.where(inside_polygon(yz, self.section), -d2, d2)
         dx = np.maximum(-points[:, 0], points[:, 0] - self.length)  # the end walls (negative inside)
         inside = np.minimum(np.maximum(d2, dx), 0.0)
         outside = np.sqrt(np.maximum(d2, 0.0) ** 2 + np.maximum(dx, 0.0) ** 2)

@@ -70,7 +70,7 @@ import tomllib
 
 import numpy as np
 
-from .api import run
+from .api import run as run_case
 from .config import load_case_dict, set_path
 from .errors import CaseError, RunFailed, StudyError
 from .io import atomic_write_text
@@ -374,7 +374,7 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
             row["metrics"] = {c: as_number(values.get(c, math.nan)) for c in columns}
         else:
             # a count the user gave is kept; the default share of the machine adapts to the load
-            result = run(case, folder, progress=False, threads=threads if isinstance(threads, int) else None)
+            result = run_case(case, folder, progress=False, threads=threads if isinstance(threads, int) else None)
             if result.summary["status"] == "interrupted":
                 raise KeyboardInterrupt
             row["metrics"] = metrics_of(result, columns, metrics_from)

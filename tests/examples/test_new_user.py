@@ -7,15 +7,12 @@ import re
 import subprocess
 import sys
 import tomllib
-from pathlib import Path
 
-import numpy as np
 import pytest
 from typer.testing import CliRunner
 
 import sloshsph as ss
 from sloshsph.cli import app
-from sloshsph.io import read_probes_csv
 
 
 def cli(*args, timeout=600):
