@@ -27,8 +27,9 @@ equation of state.  As DualSPHysics keeps the density of its dynamic boundary pa
 (Skipping the ghosts of wall particles no fluid particle reaches — a dry wall, at rest the
 third row — was tried and left out: the equation of state gives the walls' sound speed before
 this read, from the previous one, so a wall particle that comes into reach would bring the
-artificial viscosity another c than it does now, and the results would change.)  The walls move with their prescribed velocity, which the
-viscous terms see (no-slip image velocities are not part of the 2022 scheme).
+artificial viscosity another c than it does now, and the results would change.)  The walls
+move with their prescribed velocity, which the viscous terms see (no-slip image velocities are
+not part of the 2022 scheme).
 
 English et al. introduce it against the dynamic walls' gap: a dynamic wall's density rises
 only by the fluid's own compression against it, so in a flow the fluid stands off the wall

@@ -141,8 +141,8 @@ class WallTreatment:
         rho0, b, gamma = eos
         fluid_start, fluid_order = grid.of_kind(s.kind, FLUID)
         extrapolate_wall_pressure(s.x, s.v, s.rho, s.p, s.h, s.kind, wall_acc, v_visc, no_slip, grid.cell_of,
-                                  fluid_start, fluid_order, grid.counts, grid.reach, kernel_id, support, symmetrize_max, gravity, rho0, b, gamma,
-                                  -0.99 * b if sph.wall_tension else 0.0)
+                                  fluid_start, fluid_order, grid.counts, grid.reach, kernel_id, support,
+                                  symmetrize_max, gravity, rho0, b, gamma, -0.99 * b if sph.wall_tension else 0.0)
 
 
 def cutoff(treatment: WallTreatment, cfg, dx: float, placement: WallPlacement, sph, dim: int = 2) -> float:

@@ -3,7 +3,8 @@
 Treatments: the thesis' zero-pressure virtual particles with the Coulomb force and with the
 Lennard-Jones force (as in the thesis), Coulomb with the wall pressure extrapolated (the
 sloshsph default), dynamic boundary particles (Crespo et al. 2007), the generalized wall
-(Adami et al. 2012) and the modified dynamic boundary (English et al. 2022).  Constants: the defaults, the same for every case and resolution.
+(Adami et al. 2012) and the modified dynamic boundary (English et al. 2022).  Constants: the
+defaults, the same for every case and resolution.
 
 Per case and resolution: leaked particles; the case's error against its reference;
 pressure noise (RMS of the probe minus its 20 ms moving average, over the RMS of the
