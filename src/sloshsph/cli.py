@@ -523,6 +523,8 @@ def main() -> None:
         console.print("interrupted")
         sys.exit(130)
 
+    for warning in summary.get("warnings", []):
+        console.print(f"[bold yellow]warning:[/] {escape(warning)}", highlight=False, soft_wrap=True)
 
 if __name__ == "__main__":
     main()

@@ -10,6 +10,7 @@ blocks on a square lattice at ``dx/2`` from the block edges, and only inside the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import math
 
@@ -796,14 +797,95 @@ def surface_samples(tank, solids, spacing: float) -> np.ndarray:
         faces = list(tank.faces()) + [face for solid in solids for face in solid.faces()]
         parts = [_sample_face(face, spacing) for face in faces]
     cloud = np.concatenate(parts)
-    eps = 1e-6 * spacing
-    keep = tank.contains(cloud, margin=-eps)
+    return np.ascontiguousarray(cloud[fluid_space(tank, solids, cloud, margin=-1e-6 * spacing)])
+
+
+def fluid_space(tank, solids, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """Mask of the tank-frame ``points`` where liquid can be: inside the tank and outside every
+    solid fixed to it (2D: closed polygons (M, 2); 3D: :class:`BoxSolid` / :class:`PrismSolid`),
+    at least ``margin`` from both (a negative margin takes in their surfaces)."""
+    points = np.ascontiguousarray(points, dtype=float).reshape(-1, tank.dim)
+    keep = tank.contains(points, margin=margin)
     for solid in solids:
         if tank.dim == 2:
-            keep &= ~Tank(np.asarray(solid, float), True).contains(cloud, margin=eps)
+            keep &= ~Tank(np.asarray(solid, float), True).contains(points, margin=-margin)
         else:
-            keep &= ~solid.occupies(cloud, -eps)
-    return np.ascontiguousarray(cloud[keep])
+            keep &= ~solid.occupies(points, margin)
+    return keep
+
+
+class GaugeColumn(NamedTuple):
+    """Where an elevation gauge looks for the free surface: heights along the tank-frame
+    vertical through its plan position, measured from the tank's lowest point [m].
+
+    samples : heights where the colour function is read, each at least ``clearance`` above the
+        floor (or solid) below it and below the wall above it: there the kernel is not cut off
+    first : whether each sample opens a stretch of liquid space (after the floor or a solid)
+    below : the reading where the colour is below ½ at a first sample: the floor under the
+        first stretch (a dry gauge), else the underside of the solid it passed
+    full : the reading where the colour never falls below ½ (the roof, or the column's top)
+    floor : the floor under the gauge
+    """
+
+    samples: np.ndarray
+    first: np.ndarray
+    below: np.ndarray
+    full: float
+    floor: float
+
+
+def gauge_column(tank, solids, plan, clearance: float, step: float) -> GaugeColumn:
+    """The :class:`GaugeColumn` at tank-frame ``plan`` ((x,) in 2D, (x, y) in 3D): the vertical
+    is cut into the stretches where liquid can be (:func:`fluid_space`, their ends found by
+    bisection to 1e-9 of the tank's height), each sampled every ``step`` from ``clearance``
+    above its bottom to ``clearance`` below its top (to its top where it is open sky).
+    Raises GeometryError when the vertical never enters the liquid's space with that room."""
+    low, high = float(tank.lower[-1]), float(tank.upper[-1])
+    plan = [float(v) for v in plan]
+    fine = min(step, 0.25 * clearance)
+    z = np.linspace(low - fine, high + fine, int(np.ceil((high - low) / fine)) + 3)
+    inside = fluid_space(tank, solids, np.array([[*plan, v] for v in z]))
+
+    def edge(a: float, b: float) -> float:  # inside at b, not at a: the boundary between
+        for _ in range(60):
+            mid = 0.5 * (a + b)
+            if fluid_space(tank, solids, np.array([[*plan, mid]]))[0]:
+                b = mid
+            else:
+                a = mid
+            if abs(b - a) < 1e-9 * max(high - low, 1e-12):
+                break
+        return 0.5 * (a + b)
+
+    stretches = []  # (bottom, top, open above) of each run of liquid space
+    k = 0
+    while k < len(z):
+        if not inside[k]:
+            k += 1
+            continue
+        start = k
+        while k < len(z) and inside[k]:
+            k += 1
+        bottom = edge(z[start - 1], z[start]) if start > 0 else low
+        top = edge(z[k], z[k - 1]) if k < len(z) else high
+        stretches.append((bottom, top, k == len(z)))
+    if not stretches:
+        raise GeometryError("lies in a wall or a solid from the bottom to the top of the tank")
+    samples, first, below = [], [], []
+    previous_top = stretches[0][0]
+    for bottom, top, sky in stretches:
+        end = min(top, high) if sky else top - clearance
+        heights = bottom + clearance + step * np.arange(max(0, int(np.floor((end - bottom - clearance) / step)) + 1))
+        if len(heights):
+            samples.extend(heights)
+            first.extend([True] + [False] * (len(heights) - 1))
+            below.extend([previous_top] * len(heights))
+        previous_top = min(top, high)
+    if not samples:
+        raise GeometryError(f"has no stretch of liquid space {2 * clearance:g} m high above it (two smoothing "
+                            "lengths, to read the surface clear of the walls)")
+    return GaugeColumn(np.asarray(samples) - low, np.asarray(first), np.asarray(below) - low,
+                       previous_top - low, stretches[0][0] - low)
 
 
 def _sample_face(face: np.ndarray, spacing: float) -> np.ndarray:

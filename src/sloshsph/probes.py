@@ -8,10 +8,11 @@
   ``p(x) = Σ_j p_j V_j W(x − x_j, h_j) / Σ_j V_j W(x − x_j, h_j)`` (e.g. Crespo et al. 2015,
   DualSPHysics), reported as 0 when the kernel sum ``Σ_j V_j W`` is below 0.1 (dry sensor).
 * ``front`` — x of the leading fluid particle (largest tank-frame x) [m].
-* ``elevation`` — free-surface height above the tank bottom at tank-frame ``x`` [m]: going up
-  the tank-frame vertical from one smoothing length above the floor, the first point where
-  the fluid colour function ``Σ_j V_j W`` falls below 0.5 (spray and jets above it are not
-  counted, as a resistive wave gauge would not count them).
+* ``elevation`` — free-surface height at tank-frame ``x`` (3D: ``x``, ``y``) [m], in the tank
+  frame's z: going up the tank-frame vertical from one smoothing length above the floor under
+  the gauge (a chamfer, a curved shell, a baffle or an obstacle below it), the first point
+  where the fluid colour function ``Σ_j V_j W`` falls below 0.5 (spray and jets above it are
+  not counted, as a resistive wave gauge would not count them); the floor's height when dry.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from numba import njit
 from .frames import tank_frame_point
 from .kernels import kernel_w_dw
 from .geometry3d import wall_normal
-from .setup import body_names, solids
+from .setup import body_names, gauge_columns, solids
 from .neighbors import block_slice, block_slices, cell_index
 from .state import FLUID
 from .vectors import row, vadd, vdiv, vdot, vscale, vsub
@@ -66,29 +67,30 @@ def sample_pressures(points, x, p, m, rho, h, kind, cell_start, order, origin, i
 
 
 @njit(cache=True, error_model="numpy")
-def surface_height(bottom, top, step, start, x, p, m, rho, h, kind, cell_start, order, origin, inv_size, counts,
-                   reach, kid, support):
-    """Free-surface height along the segment bottom→top (lab frame, tuples): the first point
-    above ``start`` (distance from ``bottom``, past the wall's kernel deficiency) where the
-    colour function ``Σ_j V_j W`` drops below 0.5, located by linear interpolation between
-    samples ``step`` apart.  Spray and jets above the first surface are not counted.  Returns
-    the distance from ``bottom`` [m]; 0 when the gauge is dry at ``start``.
+def surface_height(bottom, top, samples, first, below, full, x, p, m, rho, h, kind, cell_start, order, origin,
+                   inv_size, counts, reach, kid, support):
+    """Free-surface height along the segment bottom→top (lab frame, tuples) of a gauge's
+    :class:`~sloshsph.geometry.GaugeColumn` (``samples``, ``first``, ``below``, ``full``: heights
+    from ``bottom`` [m]): the first sample where the colour function ``Σ_j V_j W`` drops below
+    0.5, located by linear interpolation from the sample before it; at a stretch's first sample
+    the column's ``below`` (the floor: a dry gauge); ``full`` when it never drops.  Spray and
+    jets above the first surface are not counted.
     """
     seg = vsub(top, bottom)
     length = math.sqrt(vdot(seg, seg))
-    count = int((length - start) / step) + 1
     previous = 0.0
-    for k in range(count):
-        s = start + k * step
+    for k in range(samples.shape[0]):
+        s = samples[k]
         point = vadd(bottom, vdiv(vscale(s, seg), length))
         _, colour = _shepard(point, x, p, m, rho, h, kind, cell_start, order, origin, inv_size, counts, reach,
                              kid, support)
         if colour < 0.5:
-            if k == 0:
-                return 0.0
+            if first[k]:
+                return below[k]
+            step = s - samples[k - 1]
             return s - step + step * (previous - 0.5) / (previous - colour)
         previous = colour
-    return length
+    return full
 
 
 @njit(cache=True, error_model="numpy")
@@ -151,10 +153,10 @@ class ProbeSet:
         self.pressure_points_tank = np.asarray(points, float).reshape(-1, self.dim)
         self.elevation_x = [float(p.x) for p in case.probe if p.type == "elevation"]
         self.elevation_y = [float(p.y or 0.0) for p in case.probe if p.type == "elevation"]
+        self.columns = gauge_columns(case)
+        self.wet_at_start = [self._wet_below(k) for k in range(len(self.columns))]
         self._pressure = np.zeros(len(points))
         self._face = np.zeros(len(points) // self.face_points)
-        self.step = 0.25 * case.particles.dx
-        self.gauge_start = h  # above the floor's kernel deficiency
         # transducers with a bandwidth: their index among the pressure probes, time constant,
         # and the filter's state (the reading), updated every step by :meth:`filter_step`
         pressure = [p for p in case.probe if p.type == "pressure"]
@@ -215,12 +217,38 @@ class ProbeSet:
                 values.append(front)
             else:
                 plan = [self.elevation_x[k_elev]] + ([self.elevation_y[k_elev]] if self.dim == 3 else [])
+                column = self.columns[k_elev]
                 k_elev += 1
                 lower, upper = e.tank.lower[-1], e.tank.upper[-1]
                 bottom = tuple(float(v) for v in e.to_lab_frame(np.array([[*plan, lower]]))[0])
                 top = tuple(float(v) for v in e.to_lab_frame(np.array([[*plan, upper]]))[0])
-                values.append(lower + float(surface_height(bottom, top, self.step, self.gauge_start, *args)))
+                values.append(lower + float(surface_height(bottom, top, column.samples, column.first, column.below,
+                                                           column.full, *args)))
         return values
+
+    def _wet_below(self, k: int) -> bool:
+        """Whether fluid particles lie in elevation gauge ``k``'s column now (within one spacing
+        of its vertical, in the tank frame): at set-up, the start's still water."""
+        s = self.engine.particles
+        fluid = self.engine.to_tank_frame(s.x[s.kind == FLUID])
+        plan = [self.elevation_x[k]] + ([self.elevation_y[k]] if self.dim == 3 else [])
+        near = np.all(np.abs(fluid[:, :-1] - np.asarray(plan)) <= self.engine.case.particles.dx, axis=1)
+        return bool(np.any(near))
+
+    def dry_gauges(self, values: np.ndarray) -> list[str]:
+        """The elevation gauges (names) that read their floor at every sample of ``values`` (rows
+        of :meth:`sample`) though fluid lay in their column at the start: a gauge that cannot
+        see the water it stands in (check its position)."""
+        dry, k_elev = [], 0
+        lower = float(self.engine.tank.lower[-1])
+        for index, (name, kind) in enumerate(zip(self.names, self.kinds)):
+            if kind != "elevation":
+                continue
+            floor = lower + self.columns[k_elev].floor
+            if self.wet_at_start[k_elev] and len(values) and np.all(values[:, index] <= floor + 1e-9):
+                dry.append(name)
+            k_elev += 1
+        return dry
 
 
 class ForceSet:

@@ -22,7 +22,7 @@ import numpy as np
 from . import config
 from .boundaries import BOUNDARIES, WallPlacement, WallScales, WallTreatment
 from .errors import CaseError, GeometryError
-from .geometry import BoxSolid, PrismSolid, Tank, baffle_polygons, baffle_solids_3d, build_tank, layer_depth, opening_height, fill_boxes, wall_particles
+from .geometry import BoxSolid, GaugeColumn, PrismSolid, Tank, baffle_polygons, gauge_column, baffle_solids_3d, build_tank, layer_depth, opening_height, fill_boxes, wall_particles
 from .geometry3d import clip_polygon, fill_boxes_3d, polygon_area
 from .kernels import KERNELS, Kernel
 from .frames import transform
@@ -116,6 +116,33 @@ def solids(case) -> list[tuple[int, BoxSolid | PrismSolid]]:
     tank = case.derived.tank
     pieces = [(k + 1, solid) for k, b in enumerate(case.baffle) for solid in baffle_solids_3d(b, tank)]
     return pieces + [(1 + len(case.baffle) + k, BoxSolid(lo, hi)) for k, (lo, hi) in enumerate(obstacle_boxes(case))]
+
+
+def solid_shapes(case) -> list:
+    """The solids fixed to the tank, in the tank frame, as :func:`sloshsph.geometry.fluid_space`
+    takes them: 2D the baffles' closed polygons, 3D the pieces of :func:`solids`."""
+    if case.derived.dim == 2:
+        return [polygon for b in case.baffle for polygon in baffle_polygons(b, case.derived.tank)]
+    return [solid for _, solid in solids(case)]
+
+
+def gauge_columns(case) -> list[GaugeColumn]:
+    """Each elevation gauge's :class:`~sloshsph.geometry.GaugeColumn` (case order), read one
+    smoothing length clear of the walls every quarter spacing; a CaseError naming the probe
+    where a gauge has no room for the liquid."""
+    d = case.derived
+    shapes = solid_shapes(case)
+    columns = []
+    for index, probe in enumerate(case.probe):
+        if probe.type != "elevation":
+            continue
+        plan = [probe.x] + ([probe.y or 0.0] if d.dim == 3 else [])
+        try:
+            columns.append(gauge_column(d.tank, shapes, plan, d.h, 0.25 * case.particles.dx))
+        except GeometryError as err:
+            where = ", ".join(f"{v:g}" for v in plan)
+            raise CaseError(f"probe.{index}.x: the gauge {probe.name!r} at ({where}) m {err}") from None
+    return columns
 
 
 def derive(case: config.Case) -> Parameters:
@@ -300,6 +327,7 @@ def check_geometry(case: Case) -> None:
         if not all(np.all(tank.contains(polygon, margin=-1e-6)) for polygon in polygons):
             raise CaseError(f"baffle.{index}: the baffle reaches outside the tank")
         check_openings(case, index, baffle)
+    gauge_columns(case)
     check_time_and_motion(case)
 
 
@@ -394,6 +422,7 @@ def check_geometry_3d(case: Case, tank) -> None:
     names = [p.name for p in case.probe]
     if len(set(names)) != len(names):
         raise CaseError("probe: probe names must be unique")
+    gauge_columns(case)
 
 
 def check_time_and_motion(case: Case) -> None:

@@ -83,6 +83,14 @@ def impact_events(case, probe_data: dict) -> dict[str, list[dict]]:
             for probe in case.probe if probe.type == "pressure" and probe.name in probe_data}
 
 
+def run_warnings(sim) -> list[str]:
+    """What a user should look at before trusting the run's numbers, one line each."""
+    names = sim.parts.probes.names
+    rows = np.asarray(sim.loop.rows, float).reshape(len(sim.loop.times), len(names))
+    return [f"probe {name!r}: the gauge read no water at any sample, though fluid lay under it at the start; "
+            "check its position (x, and y in 3D)" for name in sim.parts.probes.dry_gauges(rows)]
+
+
 NO_CHECKPOINT = object()  # summarize(checkpoint=…): the run has no checkpoint folder (no key)
 
 
@@ -136,6 +144,7 @@ def summarize(sim, events: dict, checkpoint=NO_CHECKPOINT) -> dict:
     summary["loads_from"] = loads_from
     summary["impact_threshold"] = case.derived.impact_threshold
     summary["impacts"] = {name: len(ev) for name, ev in events.items()}
+    summary["warnings"] = run_warnings(sim)
     summary.update(motion_summary(sim, loads_from))
     forces = force_series(sim)
     if forces:
