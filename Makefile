@@ -15,8 +15,8 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/sloshsph run kishev-2006 -o out/demo/no-baffle
-	$(BIN)/sloshsph run kishev-2006-baffle-0.1 -o out/demo/baffle-0.1
+	$(BIN)/sloshsph run kishev-2006 -o out/demo/no-baffle --overwrite
+	$(BIN)/sloshsph run kishev-2006-baffle-0.1 -o out/demo/baffle-0.1 --overwrite
 	$(BIN)/sloshsph compare out/demo/no-baffle out/demo/baffle-0.1 --probe left_20mm --from 1.0 -o out/demo/comparison.png
 	@echo "results: out/demo/comparison.png (left-wall pressure with and without the baffle, peak reduction in comparison.json);"
 	@echo "         out/demo/no-baffle/ and out/demo/baffle-0.1/ (report.html, particles.png, velocity.png, probes.png, probes.csv,"

@@ -37,6 +37,7 @@ from .io import SnapshotWriter, atomic_write_text, write_impacts_csv, write_json
 from .setup import Case, Estimate, estimate, resolve_case
 from .simulation import motion_columns, simulate
 from .summary import NO_CHECKPOINT, force_series, impact_events, motion_series, probe_series, summarize
+from .run_folder import folder_run_id, new_run_id, refuse_or_clear, write_run_id
 from .threads import ThreadGovernor
 
 IMPACT_COLUMNS = ["probe", "threshold", "start", "time", "peak", "rise_time", "duration", "impulse"]
@@ -129,14 +130,16 @@ def check_memory(case: Case, threads: int) -> Estimate:
 
 
 def run(case: Case, out: str | Path | None = None, *, progress: bool | None = None, console=None,
-        resume: bool = False, threads: int | None = None, force: bool = False) -> Result:
+        resume: bool = False, threads: int | None = None, force: bool = False, overwrite: bool = False) -> Result:
     """Run ``case`` to its end time; with ``out``, write the output folder (README, "Output
     folder").  ``resume``: continue the run in ``out`` from its newest checkpoint (the case must
     be the one in its ``config.toml``, but for a later ``time.end``: the run is extended).
     ``threads``: Numba threads for the run; None: as many as the other processes leave cores
     free, at most Numba's current count, adapted as the run goes (:mod:`sloshsph.threads`; the
     results do not depend on it).  ``force``: run even where the estimate says the run needs
-    more memory than is available.
+    more memory than is available.  ``overwrite``: a fresh run into a folder that holds another
+    run replaces it (that run's outputs are removed first); without it such a folder is refused
+    (:mod:`sloshsph.run_folder`).
 
     Raises :class:`~sloshsph.errors.CaseError` before anything is written where the case cannot
     run (no room for its grid, not enough memory), :class:`~sloshsph.errors.OutputError` where
@@ -154,7 +157,11 @@ def run(case: Case, out: str | Path | None = None, *, progress: bool | None = No
     out = Path(out) if out is not None else None
     if out is not None and out.exists() and not out.is_dir():
         raise OutputError(f"--output: {out} exists and is not a folder")
+    if out is not None and not resume and not overwrite and out.is_dir():
+        refuse_or_clear(out, overwrite=False)  # refused before anything compiles
+    run_id = (folder_run_id(out) if resume else new_run_id()) if out is not None else None
     config_text = case_to_toml(case)
+
     def snapshot_writer(keep_first):
         return SnapshotWriter(out / "snapshots.h5", {"case": case.case.name, "version": __version__},
                               keep_first=keep_first)
@@ -169,13 +176,16 @@ def run(case: Case, out: str | Path | None = None, *, progress: bool | None = No
         except OSError as err:
             raise output_error(out, err, "create") from None
         try:
+            if not resume:
+                refuse_or_clear(out, overwrite)
+                write_run_id(out, run_id, case.case.name)
             atomic_write_text(out / "config.toml", config_text)
         except OSError as err:
             (out / "config.toml.tmp").unlink(missing_ok=True)
             raise output_error(out, err, "write to") from None
 
     sim = simulate(case, out, progress=progress, console=console, resume=resume, snapshots=snapshots,
-                   on_start=start, governor=governor)
+                   on_start=start, governor=governor, run_id=run_id)
     series = probe_series(sim)
     events = impact_events(case, series)
     checkpoint = NO_CHECKPOINT
@@ -183,6 +193,8 @@ def run(case: Case, out: str | Path | None = None, *, progress: bool | None = No
         newest = sorted((out / "checkpoints").glob("checkpoint-*.npz"))
         checkpoint = str(newest[-1].relative_to(out)) if newest else None
     summary = summarize(sim, events, checkpoint)
+    if run_id is not None:
+        summary["run_id"] = run_id
     if governor is not None:  # the largest count it could take, and the steps at each it took
         summary["threads"] = governor.most
         summary["thread_steps"] = {str(k): v for k, v in sorted(governor.steps_at.items())}

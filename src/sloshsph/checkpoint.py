@@ -72,16 +72,24 @@ def read_checkpoint(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
     return meta, arrays
 
 
-def latest_checkpoint(out: Path) -> tuple[Path, dict, dict[str, np.ndarray]]:
-    """The newest readable checkpoint in ``out``; CheckpointError when there is none."""
+def latest_checkpoint(out: Path, run_id: str | None = None) -> tuple[Path, dict, dict[str, np.ndarray]]:
+    """The newest readable checkpoint in ``out`` of the run ``run_id`` (None: of any run);
+    CheckpointError when there is none."""
     folder = out / FOLDER
     candidates = sorted(folder.glob("checkpoint-*.npz"), reverse=True) if folder.is_dir() else []
+    others = 0
     for path in candidates:
         try:
             meta, arrays = read_checkpoint(path)
         except (OSError, ValueError, KeyError):
             continue  # unreadable: try the one before
+        if run_id is not None and meta.get("run_id") != run_id:
+            others += 1  # left by another run in this folder: never continued
+            continue
         return path, meta, arrays
+    if others:
+        raise CheckpointError(f"--resume: the checkpoints in {folder}/ belong to another run than the one "
+                              f"{out / 'run-id.json'} names; start the run again with --overwrite")
     raise CheckpointError(f"--resume: no checkpoint in {out / FOLDER}/ (a run writes one every "
                           "output.checkpoint_wall_interval seconds, every output.checkpoint_interval "
                           "simulated seconds, and when it is interrupted)")

@@ -103,11 +103,15 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
                 quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress bar"),
                 threads: Optional[int] = typer.Option(None, "--threads", min=1, help=THREADS_HELP),
                 force: bool = typer.Option(False, "--force", help="run even where the estimate needs more memory "
-                                                                  "than the machine has available")) -> None:
+                                                                  "than the machine has available"),
+                overwrite: bool = typer.Option(False, "--overwrite", help="the output folder holds another run: "
+                                               "remove that run's outputs and start afresh (without it such a "
+                                               "folder is refused)")) -> None:
     """Run a case and write probes, snapshots, plots and a summary to the output folder."""
     import numba
 
     from .api import check_memory, run
+    from .run_folder import refuse_or_clear
     from .setup import estimate
 
     try:
@@ -122,6 +126,11 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
         _fail(str(err))
     if out.exists() and not out.is_dir():
         _fail(f"--output: {out} exists and is not a folder")
+    if resume is None and not overwrite and out.is_dir():
+        try:
+            refuse_or_clear(out, overwrite=False)  # before the banner and the compiling
+        except OutputError as err:
+            _fail(str(err))
     _use_threads(threads)
     verb = "resuming" if resume is not None else "running"
     console.print(f"[bold]{resolved.case.name}[/]: {escape(resolved.case.description)} ({verb})", highlight=False)
@@ -130,7 +139,7 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
         planned = estimate(resolved, threads_now) if force else check_memory(resolved, threads_now)
         console.print(planned.line(threads_now), highlight=False, soft_wrap=True)
         result = run(resolved, out, progress=not quiet and resolved.output.progress, console=console,
-                     resume=resume is not None, force=True, threads=threads)
+                     resume=resume is not None, force=True, threads=threads, overwrite=overwrite)
     except RunFailed as err:
         console.print(f"[bold red]run failed:[/] {escape(str(err))}", highlight=False, soft_wrap=True)
         console.print(f"outputs written so far are in {out}/", highlight=False)
@@ -514,6 +523,8 @@ def _print_summary(summary: dict, out: Path, units: dict[str, str]) -> None:
             table.add_row(f"max {name}", f"{value:.5g}{unit} at t = {summary['probe_max_time'][name]:.4g} s")
     table.add_row("results", f"{out}/")
     console.print(table)
+    for warning in summary.get("warnings", []):
+        console.print(f"[bold yellow]warning:[/] {escape(warning)}", highlight=False, soft_wrap=True)
 
 
 def main() -> None:
@@ -523,8 +534,6 @@ def main() -> None:
         console.print("interrupted")
         sys.exit(130)
 
-    for warning in summary.get("warnings", []):
-        console.print(f"[bold yellow]warning:[/] {escape(warning)}", highlight=False, soft_wrap=True)
 
 if __name__ == "__main__":
     main()

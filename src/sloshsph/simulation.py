@@ -302,13 +302,14 @@ def checkpoint_arrays(parts: Parts, loop: Loop) -> dict[str, np.ndarray]:
     return arrays
 
 
-def checkpoint_meta(parts: Parts, loop: Loop, wall: float, snapshots: int, digest: str) -> dict:
+def checkpoint_meta(parts: Parts, loop: Loop, wall: float, snapshots: int, digest: str,
+                    run_id: str | None = None) -> dict:
     meta = {name: getattr(loop, name) for name in Loop.SCALARS}
     meta = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in meta.items()}
     meta["wall_before"] = loop.wall_before + wall
     engine = parts.engine
     _, scalars = state_fields(parts.state)
-    meta.update(config=digest, version=__version__, snapshots=snapshots, n=engine.particles.n,
+    meta.update(config=digest, run_id=run_id, version=__version__, snapshots=snapshots, n=engine.particles.n,
                 steps_since_sort=engine.steps_since_sort, kin_time=engine.kin_time,
                 grid_radius=engine.grid.size * engine.grid.reach, grid_cells=list(engine.grid.counts),
                 grid_origin=list(engine.grid.origin),
@@ -407,14 +408,17 @@ class Simulation:
 
 
 def simulate(case: Case, out: Path | None = None, progress: bool | None = None, console=None,
-             resume: bool = False, snapshots=None, on_start=None, governor=None) -> Simulation:
+             resume: bool = False, snapshots=None, on_start=None, governor=None,
+             run_id: str | None = None) -> Simulation:
     """Run a case to ``case.time.end``.  ``out``: where checkpoints go (None: none);
     ``resume``: continue from the newest checkpoint in ``out`` (the case must be its own);
     ``snapshots``: a factory ``(keep_first) -> writer`` of the snapshot writer (module
     docstring; None: no snapshots); ``on_start()``: called once the checkpoint to resume from
     is found and checked, before anything is built (the caller writes its folder then);
     ``governor``: a :class:`sloshsph.threads.ThreadGovernor` that adapts the thread count to the
-    free cores as the run goes (None: the count stays as it is).
+    free cores as the run goes (None: the count stays as it is); ``run_id``: the run's id
+    (:mod:`sloshsph.run_folder`), written into each checkpoint; a resume takes only checkpoints
+    carrying it (None: any).
     An interrupt (SIGINT/SIGTERM) or a blow-up ends the run with a checkpoint where possible
     and the status says so; nothing is raised for them.  A resumed run may have a later end time
     than the run it continues (the checkpoint's configuration is compared without it): it goes
@@ -424,7 +428,7 @@ def simulate(case: Case, out: Path | None = None, progress: bool | None = None, 
     if resume:
         if out is None:
             raise CheckpointError("--resume needs the run's output folder")
-        path, meta, arrays = latest_checkpoint(out)
+        path, meta, arrays = latest_checkpoint(out, run_id)
         if meta.get("config") != digest:
             raise CheckpointError(f"--resume: the checkpoint {path.name} belongs to another configuration "
                                   f"than {out / 'config.toml'}")
@@ -468,7 +472,7 @@ def simulate(case: Case, out: Path | None = None, progress: bool | None = None, 
             writer.flush()
         current = parts._replace(state=state)
         meta = checkpoint_meta(current, loop, time.perf_counter() - wall_start,
-                               writer.count if writer is not None else 0, digest)
+                               writer.count if writer is not None else 0, digest, run_id)
         last_checkpoint = write_checkpoint(out, meta, checkpoint_arrays(current, loop), output.checkpoint_keep)
         last_checkpoint_wall = time.perf_counter()
 

@@ -374,7 +374,9 @@ def run_one(case_data: dict, out_dir: str, run_name: str, params: dict, columns:
             row["metrics"] = {c: as_number(values.get(c, math.nan)) for c in columns}
         else:
             # a count the user gave is kept; the default share of the machine adapts to the load
-            result = run_case(case, folder, progress=False, threads=threads if isinstance(threads, int) else None)
+            # the study owns its run folders: one left incomplete is run again from its start
+            result = run_case(case, folder, progress=False, threads=threads if isinstance(threads, int) else None,
+                              overwrite=True)
             if result.summary["status"] == "interrupted":
                 raise KeyboardInterrupt
             row["metrics"] = metrics_of(result, columns, metrics_from)

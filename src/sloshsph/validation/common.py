@@ -20,7 +20,7 @@ def simulate(ctx, name: str, overrides: list[str] = (), dx: float | None = None,
     case = resolve_case(name, ["output.snapshots=false", "output.plots=false", *overrides], dx=dx,
                         end_time=end)
     out = ctx.work / (label or name)
-    result = run(case, out, progress=ctx.progress)
+    result = run(case, out, progress=ctx.progress, overwrite=True)  # the suite owns its work folders
     if result.summary["status"] == "interrupted":  # Ctrl-C or SIGTERM stops the suite, not one run
         raise KeyboardInterrupt(f"validation stopped: {name} {result.summary.get('error', '')}")
     return case, result
