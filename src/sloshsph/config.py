@@ -272,7 +272,9 @@ SphSection = create_model(
 
 
 class OutputSection(_Section):
-    probe_interval: float = Field(1.0e-3, gt=0, description="probe sampling interval [s] (1 kHz)")
+    probe_interval: float = Field(1.0e-3, gt=0, description="probe sampling interval [s] (1 kHz): "
+                                  "probes.csv, forces.csv and motion.csv have a row at every multiple of it, "
+                                  "interpolated linearly in time between the steps either side")
     snapshots: bool = Field(True, description="write particle snapshots to snapshots.h5")
     plots: bool = Field(True, description="write PNG plots at the end of the run")
     vtk: bool = Field(True, description="write the snapshots as ParaView files (particles.pvd, vtk/*.vtp)")

@@ -266,9 +266,11 @@ class Loop:
     rows: list = field(default_factory=list)
     force_rows: list = field(default_factory=list)
     motion_rows: list = field(default_factory=list)  # x, y, theta, vx, vy, omega per probe time
+    pre: list = field(default_factory=list)  # the last sample before the next probe time: [t, probes, forces, motion]
+    last_dt: float = 0.0            # the last step's dt (whether the next step passes a probe time)
 
     SCALARS = ("t", "steps", "next_probe", "next_snap", "next_checkpoint", "dt_min", "dt_max",
-               "wall_before", "compile_seconds", "dropped", "spilled_out", "resumed_at")
+               "wall_before", "compile_seconds", "dropped", "spilled_out", "resumed_at", "last_dt")
 
 
 def resume_digest(case: Case) -> str:
@@ -296,6 +298,7 @@ def checkpoint_arrays(parts: Parts, loop: Loop) -> dict[str, np.ndarray]:
     columns = motion_columns(engine.params.dim)
     arrays["motion.rows"] = np.asarray(loop.motion_rows, float).reshape(len(loop.motion_rows), len(columns))
     arrays["probes.reading"] = parts.probes.reading
+    arrays["probes.pre"] = np.asarray(loop.pre, float)
     arrays.update({f"motion.{name}": a for name, a in engine.motion.state().items()})
     if engine.pairs is not None and engine.pairs.grid is not None:
         arrays["pairs.x_build"] = engine.pairs.state()[1]
@@ -345,7 +348,7 @@ def restore(parts: Parts, loop: Loop, meta: dict, arrays: dict[str, np.ndarray])
         setattr(state, key, value)
     parts.leaks.spilled = np.array(arrays["leaks.spilled"], bool)
     for name in Loop.SCALARS:
-        value = meta[name]
+        value = meta.get(name, getattr(loop, name))  # a key older checkpoints lack: its default
         setattr(loop, name, math.inf if value is None and name in ("dt_min", "next_checkpoint") else value)
     loop.times = [float(v) for v in arrays["probes.times"]]
     loop.rows = [list(r) for r in arrays["probes.rows"]]
@@ -356,8 +359,30 @@ def restore(parts: Parts, loop: Loop, meta: dict, arrays: dict[str, np.ndarray])
         [engine.motion.sample(t) for t in loop.times]
     if "probes.reading" in arrays:
         parts.probes.reading = np.array(arrays["probes.reading"], float)
+    loop.pre = [float(v) for v in arrays.get("probes.pre", ())]
     loop.resumed_at = [*loop.resumed_at, loop.t]
     return parts._replace(state=state)
+
+
+def record_probe_times(loop: Loop, now: list, interval: float, probes: int, forces: int) -> None:
+    """Append the probe, force and motion rows of every probe time passed by the last step,
+    each at its exact time k·interval, linearly interpolated in time between the sample before
+    it (``loop.pre``) and ``now`` (both [t, probes…, forces…, motion…]); the run's first
+    sample, at t = 0, is taken as it is."""
+    t = now[0]
+    current = np.asarray(now[1:], float)
+    previous = np.asarray(loop.pre[1:], float) if loop.pre else current
+    t0 = loop.pre[0] if loop.pre else t
+    while loop.next_probe <= t + 1e-12:
+        target = loop.next_probe
+        w = 1.0 if t - t0 <= 1e-15 or abs(t - target) <= 1e-12 else (target - t0) / (t - t0)
+        row = (previous + w * (current - previous)).tolist()
+        loop.times.append(target)
+        loop.rows.append(row[:probes])
+        if forces:
+            loop.force_rows.append(row[probes:probes + forces])
+        loop.motion_rows.append(row[probes + forces:])
+        loop.next_probe = (round(target / interval) + 1) * interval
 
 
 class _StopRequest:
@@ -480,18 +505,22 @@ def simulate(case: Case, out: Path | None = None, progress: bool | None = None, 
         with _StopRequest() as stop:
             while True:
                 t = loop.t
-                if t >= loop.next_probe - 1e-12 or (writer is not None and t >= loop.next_snap - 1e-12):
+                due = t >= loop.next_probe - 1e-12
+                # the step about to be taken is expected to pass the next probe time: a sample
+                # now brackets it (the step's dt is not known before it is taken)
+                before = not due and t + 1.5 * loop.last_dt >= loop.next_probe
+                if due or before or (writer is not None and t >= loop.next_snap - 1e-12):
                     # the last evaluation placed the walls where the tank was at its start: put them
                     # where it is now, with the fluid (idempotent: the next step places them here too)
                     engine.place_walls(t)
-                if t >= loop.next_probe - 1e-12:
+                if due or before:
                     engine.grid.build(engine.particles.x)
-                    loop.times.append(t)
-                    loop.rows.append(probes.sample())
-                    if forces is not None:
-                        loop.force_rows.append(forces.sample())
-                    loop.motion_rows.append(engine.motion.sample(t))
-                    loop.next_probe += output.probe_interval
+                    now_row = [t, *probes.sample(), *(forces.sample() if forces is not None else ()),
+                               *engine.motion.sample(t)]
+                    if due:
+                        record_probe_times(loop, now_row, output.probe_interval, len(probes.names),
+                                           len(forces.names) if forces is not None else 0)
+                    loop.pre = now_row
                 if writer is not None and t >= loop.next_snap - 1e-12:
                     writer.write(t, engine.particles, engine.kin, engine.pivot)
                     loop.next_snap += case.time.output_interval
@@ -501,6 +530,7 @@ def simulate(case: Case, out: Path | None = None, progress: bool | None = None, 
                 if dt <= 0.0 or not math.isfinite(dt):
                     raise RunFailed(f"time step collapsed to {dt:g} s at t = {t:.5g} s; the flow has "
                                     "blown up: try a larger sound speed or a smaller time.cfl")
+                loop.last_dt = dt
                 loop.t = t + dt
                 loop.steps += 1
                 if len(probes.filtered):  # transducers with a bandwidth read at every step
