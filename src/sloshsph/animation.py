@@ -49,7 +49,7 @@ def animate(out: Path, case, target: Path, fps: float = 20.0, field: str = "pres
     fig_w = 7.0
     fig_h = float(np.clip(fig_w * height / width, 2.5, 8.0)) + 0.9
     fig, ax = plt.subplots(figsize=(fig_w, fig_h), constrained_layout=True)
-    vmin, vmax, cmap, label = colour_scale(case, field)
+    vmin, vmax, cmap, label = colour_scale(case, field, snapshots)  # the scale particles.png and velocity.png use
     first = snapshots[0]
     size = float(np.clip(1.5e4 * case.particles.dx ** 2 / (width * height) * fig_w, 0.3, 30.0))
     fluid0 = (first["kind"] == 0) & seen(first)

@@ -31,45 +31,176 @@ def pressure_scale(case) -> tuple[float, float]:
     return 0.0, 1.5 * top
 
 
-def speed_scale(case) -> float:
-    """Colour scale of speed [m/s]: 0 … sqrt(2·g·H) (the free-fall speed from the highest
-    fill), the lid speed without gravity."""
+SPEED_PERCENTILE = 99.0  # the speed scale's top: this percentile of the fluid speeds
+SPEED_FLOOR = 0.01       # … but at least this fraction of the reference speed sqrt(2·g·H)
+SPEED_SAMPLE = 200_000   # at most this many particles of each snapshot enter the percentile
+
+
+def reference_speed(case) -> float:
+    """sqrt(2·g·H) [m/s], the free-fall speed from the highest fill; the lid speed without
+    gravity."""
     d = case.derived
     if d.g > 0:
         return math.sqrt(2.0 * d.g * d.max_fluid_height)
     return max(abs(case.tank.lid_velocity), 1e-6)
 
 
-def colour_scale(case, field: str) -> tuple[float, float, str, str]:
+def fluid_speeds(snapshots: list[dict], most: int = SPEED_SAMPLE) -> np.ndarray:
+    """The fluid particles' speeds |v| [m/s] of all ``snapshots`` together (at most ``most``
+    of each, evenly picked, so that a long 3D run's scale stays cheap)."""
+    parts = []
+    for snap in snapshots:
+        fluid = np.flatnonzero(snap["kind"] == 0)
+        fluid = fluid[::max(1, len(fluid) // most)]
+        parts.append(np.linalg.norm(np.asarray(snap["v"], float)[fluid], axis=1))
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
+def speed_scale(case, snapshots: list[dict] | None = None) -> float:
+    """Top of the speed colour scale [m/s].  With ``snapshots``: the 99th percentile of their
+    fluid speeds, so that a gentle roll spans the colours and a few fast spray particles do not
+    wash the rest out, but at least 1 % of :func:`reference_speed` (a still tank's noise then
+    shows dark, never a 0–0 scale).  Without: :func:`reference_speed` itself."""
+    top = reference_speed(case)
+    speeds = fluid_speeds(snapshots) if snapshots else np.zeros(0)
+    if not len(speeds):
+        return top
+    return max(float(np.percentile(speeds, SPEED_PERCENTILE)), SPEED_FLOOR * top)
+
+
+def colour_scale(case, field: str, snapshots: list[dict] | None = None) -> tuple[float, float, str, str]:
     """(vmin, vmax, colour map, label) of the snapshot figures' ``field``: pressure
-    (:func:`pressure_scale`) or speed |v| (0 … :func:`speed_scale`)."""
+    (:func:`pressure_scale`) or speed |v| (0 … :func:`speed_scale` of ``snapshots``: the run's
+    robust scale when they are given; particles.png, velocity.png and ``sloshsph animate`` all
+    pass every snapshot of the run, so their colours mean the same)."""
     if field == "speed":
-        return 0.0, speed_scale(case), "viridis", "speed |v| [m/s]"
+        return 0.0, speed_scale(case, snapshots), "viridis", "speed |v| [m/s]"
     vmin, vmax = pressure_scale(case)
     return vmin, vmax, "jet", "pressure [Pa]"
+
+
+def panel_grid(count: int, aspect: float, target: float = 4.0 / 3.0) -> tuple[int, int]:
+    """(rows, columns) of ``count`` panels, each ``aspect`` wide per unit of height, whose
+    whole is nearest ``target`` (4:3) in shape: a row of four squat panels is a strip no one
+    can read, four wide ones are 2 × 2, tall ones one row.  A grid with empty cells costs a
+    little, so that 3 panels are not put 2 × 2 unless that is much better."""
+    best, shape = math.inf, (1, max(count, 1))
+    for ncol in range(1, count + 1):
+        nrow = math.ceil(count / ncol)
+        if (nrow - 1) * ncol >= count:
+            continue  # a whole row empty: a narrower grid holds it
+        score = abs(math.log(ncol * aspect / nrow / target)) + 0.15 * (nrow * ncol - count)
+        if score < best - 1e-12:
+            best, shape = score, (nrow, ncol)
+    return shape
+
+
+def probe_marks(case) -> tuple[list[tuple[str, np.ndarray]], list[tuple[str, np.ndarray]]]:
+    """Where the probes are, tank frame: the pressure transducers as (name, point (dim,)), the
+    elevation gauges as (name, their vertical from the tank's floor to its top, (2, dim));
+    ``front`` probes have no place and are left out."""
+    dim = case.derived.dim
+    tank = case.derived.tank
+    low, high = float(tank.lower[-1]), float(tank.upper[-1])
+    transducers, gauges = [], []
+    for probe in case.probe:
+        if probe.type == "pressure":
+            transducers.append((probe.name, np.asarray(probe.position, float)[:dim]))
+        elif probe.type == "elevation":
+            plan = [float(probe.x)] + ([float(probe.y or 0.0)] if dim == 3 else [])
+            gauges.append((probe.name, np.array([[*plan, low], [*plan, high]])))
+    return transducers, gauges
+
+
+def _in_lab(points: np.ndarray, snap: dict) -> np.ndarray:
+    """Tank-frame points where the tank is at ``snap`` (its pose attributes), as the particles."""
+    if "tank_offset" not in snap:
+        return points
+    return transform(np.asarray(points, float), Kinematics.of_snapshot(snap), np.asarray(snap["pivot"], float))
+
+
+def draw_probes(ax, case, snap: dict, axes: tuple[int, int] = (0, 1), names: bool = True) -> None:
+    """The probes on a snapshot panel, moved with the tank: each transducer a white diamond on
+    the wall, each elevation gauge a dashed vertical, named (``names``) towards the tank's
+    inside.  ``axes``: the coordinates drawn (3D slices: x and z, seen along y)."""
+    transducers, gauges = probe_marks(case)
+    if not transducers and not gauges:
+        return
+    tank = case.derived.tank
+    centre = 0.5 * (np.asarray(tank.lower, float) + np.asarray(tank.upper, float))
+    a, b = axes
+    for name, point in transducers:
+        lab = _in_lab(point[None, :], snap)[0]
+        ax.plot(lab[a], lab[b], "D", ms=4.5, mfc="white", mec="k", mew=0.9, zorder=5)
+        if names:
+            inward = 1.0 if centre[a] >= point[a] else -1.0
+            ax.annotate(name, (lab[a], lab[b]), xytext=(6 * inward, 0), textcoords="offset points",
+                        ha="left" if inward > 0 else "right", va="center", fontsize=6.5, zorder=6,
+                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75})
+    for name, segment in gauges:
+        lab = _in_lab(segment, snap)
+        ax.plot(lab[:, a], lab[:, b], "--", color="k", lw=0.9, zorder=4)
+        if names:
+            ax.annotate(name, (lab[1, a], lab[1, b]), xytext=(2, -3), textcoords="offset points", ha="left",
+                        va="top", fontsize=6.5, zorder=6,
+                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75})
+
+
+def draw_probes_3d(ax, case, snap: dict) -> None:
+    """:func:`draw_probes` on a 3D view: the transducers as diamonds at their 3D places, the
+    gauges as dashed verticals, each named."""
+    transducers, gauges = probe_marks(case)
+    for name, point in transducers:
+        lab = _in_lab(point[None, :], snap)[0]
+        ax.scatter([lab[0]], [lab[1]], [lab[2]], marker="D", s=22, c="white", edgecolors="k", linewidths=0.9,
+                   depthshade=False, zorder=5)
+        ax.text(lab[0], lab[1], lab[2], f" {name}", fontsize=6.5, zorder=6)
+    for name, segment in gauges:
+        lab = _in_lab(segment, snap)
+        ax.plot(lab[:, 0], lab[:, 1], lab[:, 2], "--", color="k", lw=0.9, zorder=4)
+        ax.text(lab[1, 0], lab[1, 1], lab[1, 2], f" {name}", fontsize=6.5, zorder=6)
+
+
+def _marker_size(dx: float, points_per_metre: float, low: float = 0.3, high: float = 80.0) -> float:
+    """A scatter marker's area [pt²] whose width is about one particle spacing ``dx`` at
+    ``points_per_metre``: the particles then tile the fluid at any resolution and figure size."""
+    return float(np.clip((0.9 * dx * points_per_metre) ** 2, low, high))
+
+
+def _bounds(shapes: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The box around every shape (the tank's outline at each drawn pose), padded by 3 %."""
+    every = np.vstack(shapes)
+    lo, hi = every.min(axis=0), every.max(axis=0)
+    pad = 0.03 * float(np.max(hi - lo))
+    return lo - pad, hi + pad
 
 
 def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray, count: int = 4,
                    field: str = "pressure") -> None:
     """Up to ``count`` snapshots, evenly spread in time, fluid coloured by pressure (scale
-    :func:`pressure_scale`) or by speed |v| (``field="speed"``, scale 0 … sqrt(2gH),
-    :func:`sloshsph.export.speed_scale`)."""
+    :func:`pressure_scale`) or by speed |v| (``field="speed"``, the run's robust
+    :func:`speed_scale`), on a grid near 4:3 (:func:`panel_grid`), every panel to the same
+    limits (the tank's outline at each drawn pose) so the tank's motion shows, with the probes
+    (:func:`draw_probes`)."""
     if not snapshots:
         return
     picks = np.unique(np.linspace(0, len(snapshots) - 1, min(count, len(snapshots))).round().astype(int))
-    vmin, vmax, cmap, label = colour_scale(case, field)
-    lo, hi = outline.min(axis=0), outline.max(axis=0)
+    vmin, vmax, cmap, label = colour_scale(case, field, snapshots)
+    closed = np.vstack([outline, outline[:1]])
+    shapes = [_in_lab(closed, snapshots[k]) for k in picks]
+    lo, hi = _bounds(shapes)
     width, height = hi - lo
     aspect = width / height
-    ncol = len(picks) if aspect < 1.6 else min(2, len(picks))
-    nrow = int(np.ceil(len(picks) / ncol))
-    panel_w = 3.6 * max(min(aspect, 3.0), 0.6)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(panel_w * ncol + 1.4, 3.4 * nrow),
+    nrow, ncol = panel_grid(len(picks), aspect)
+    panel_w = float(np.clip(9.6 / ncol, 3.0, 6.0 if aspect >= 1.0 else 4.0))
+    panel_h = (panel_w - 0.55) / aspect  # the y ticks and label take ~0.55 in of the width
+    fig, axes = plt.subplots(nrow, ncol, figsize=(panel_w * ncol + 1.3, (panel_h + 0.65) * nrow + 0.45),
                              squeeze=False, constrained_layout=True)
-    size = float(np.clip(2.0e4 * case.particles.dx ** 2 / (width * height) * panel_w, 0.3, 30.0))
+    size = _marker_size(case.particles.dx, 72.0 * 0.85 * min(panel_w / width, panel_h / height))
     for ax in axes.ravel()[len(picks):]:
         ax.set_visible(False)
-    for ax, k in zip(axes.ravel(), picks):
+    sc = None
+    for n, (ax, k) in enumerate(zip(axes.ravel(), picks)):
         snap = snapshots[k]
         fluid = snap["kind"] == 0
         walls = ~fluid
@@ -77,16 +208,17 @@ def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray,
         values = np.hypot(snap["v"][fluid, 0], snap["v"][fluid, 1]) if field == "speed" else snap["p"][fluid]
         sc = ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 1], s=size, c=values,
                         cmap=cmap, vmin=vmin, vmax=vmax, linewidths=0)
-        closed = np.vstack([outline, outline[:1]])
-        if "tank_offset" in snap:
-            kin = Kinematics.of_snapshot(snap)
-            closed = transform(closed, kin, np.asarray(snap["pivot"]))
-        ax.plot(closed[:, 0], closed[:, 1], color="k", lw=0.6)
+        ax.plot(shapes[n][:, 0], shapes[n][:, 1], color="k", lw=0.6)
+        draw_probes(ax, case, snap)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
         ax.set_aspect("equal")
         ax.set_title(f"t = {snap['time']:.3f} s", fontsize=10)
-        ax.set_xlabel("x [m]")
-    for row in axes:
-        row[0].set_ylabel("y [m]")
+        row, col = divmod(n, ncol)
+        if row == nrow - 1 or n + ncol >= len(picks):
+            ax.set_xlabel("x [m]")
+        if col == 0:
+            ax.set_ylabel("y [m]")
     fig.colorbar(sc, ax=axes.ravel().tolist(), label=label, shrink=0.9)
     fig.suptitle(f"{case.case.name}: particles coloured by {label.split(' [')[0]} ({case.sph.boundary} walls)",
                  fontsize=11)
@@ -94,28 +226,45 @@ def plot_snapshots(path: Path, snapshots: list[dict], case, outline: np.ndarray,
     plt.close(fig)
 
 
+def _tidy_3d_axes(ax) -> None:
+    """A 3D view's axes readable: units in the labels, three ticks an axis with short labels
+    (matplotlib's defaults crowd the corners: "0.400.00")."""
+    from matplotlib.ticker import FormatStrFormatter, MaxNLocator
+
+    for axis, name in ((ax.xaxis, "x"), (ax.yaxis, "y"), (ax.zaxis, "z")):
+        axis.set_major_locator(MaxNLocator(nbins=3, min_n_ticks=2))
+        axis.set_major_formatter(FormatStrFormatter("%.2g"))
+        axis.set_label_text(f"{name} [m]", fontsize=8)
+        axis.labelpad = 2
+    ax.tick_params(labelsize=7, pad=0)
+
+
 def plot_snapshots_3d(path: Path, snapshots: list[dict], case, outline=None, count: int = 3,
                       field: str = "pressure") -> None:
     """The 3D :func:`plot_snapshots`: up to ``count`` snapshots as the mid-plane slice (the
     fluid particles within one spacing of the tank's y = B/2 plane, seen along y, with the
     tank's x–z section where the tank is), and a 3D view of the last snapshot's fluid (at most
-    20 000 particles drawn, evenly picked)."""
+    20 000 particles drawn, evenly picked, each marker sized to the particles it stands for);
+    the probes drawn on all of them (:func:`draw_probes`, :func:`draw_probes_3d`; the slices
+    show every probe seen along y)."""
     if not snapshots:
         return
     picks = np.unique(np.linspace(0, len(snapshots) - 1, min(count, len(snapshots))).round().astype(int))
-    vmin, vmax, cmap, label = colour_scale(case, field)
+    vmin, vmax, cmap, label = colour_scale(case, field, snapshots)
     tank = case.derived.tank
     length, breadth, height = tank.upper - tank.lower
     dx = case.particles.dx
     section = tank.slice_outline(float(tank.lower[1]) + 0.5 * breadth)
+    shapes = [_in_lab(section, snapshots[k])[:, [0, 2]] for k in picks]
+    lo, hi = _bounds(shapes)
+    width, tall = hi - lo
+    aspect = width / tall
     panels = len(picks) + 1
-    aspect = length / height
-    ncol = panels if aspect < 1.6 else 2  # wide tanks: two panels a row
-    nrow = int(np.ceil(panels / ncol))
-    panel_w = 3.4 * max(min(aspect, 2.5), 0.7)
-    fig = plt.figure(figsize=(panel_w * ncol + 1.4, 3.6 * nrow if ncol == panels else (panel_w / aspect + 1.2) * nrow),
-                     constrained_layout=True)
-    size = float(np.clip(8.0e3 * dx ** 2 / (length * height) * panel_w, 0.5, 30.0))
+    nrow, ncol = panel_grid(panels, aspect)
+    panel_w = float(np.clip(9.6 / ncol, 3.0, 6.0 if aspect >= 1.0 else 4.2))
+    panel_h = max(panel_w / aspect, 0.75 * panel_w)  # the 3D view needs some height whatever the tank
+    fig = plt.figure(figsize=(panel_w * ncol + 1.3, (panel_h + 0.7) * nrow + 0.45), constrained_layout=True)
+    size = _marker_size(dx, 72.0 * 0.85 * min(panel_w / width, panel_h / tall))
 
     def values_of(snap, mask):
         return np.linalg.norm(snap["v"][mask], axis=1) if field == "speed" else snap["p"][mask]
@@ -124,11 +273,8 @@ def plot_snapshots_3d(path: Path, snapshots: list[dict], case, outline=None, cou
     for n, k in enumerate(picks):
         snap = snapshots[k]
         ax = fig.add_subplot(nrow, ncol, n + 1)
-        closed = section
-        kin = None
-        if "tank_offset" in snap:
-            kin = Kinematics.of_snapshot(snap)
-            closed = transform(section, kin, np.asarray(snap["pivot"]))
+        kin = Kinematics.of_snapshot(snap) if "tank_offset" in snap else None
+        closed = _in_lab(section, snap)
         mid = float(np.asarray(closed[:-1, 1]).mean())
         fluid = (snap["kind"] == 0) & (np.abs(snap["x"][:, 1] - mid) < dx)
         sc = ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 2], s=size, c=values_of(snap, fluid), cmap=cmap,
@@ -142,6 +288,9 @@ def plot_snapshots_3d(path: Path, snapshots: list[dict], case, outline=None, cou
                 if kin is not None:
                     outline = transform(outline, kin, np.asarray(snap["pivot"]))
                 ax.fill(outline[:, 0], outline[:, 2], color="0.6", lw=0.6, ec="k")
+        draw_probes(ax, case, snap, axes=(0, 2))
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
         ax.set_aspect("equal")
         ax.set_title(f"t = {snap['time']:.3f} s, slice y = {mid:.3g} m", fontsize=9)
         ax.set_xlabel("x [m]")
@@ -149,16 +298,19 @@ def plot_snapshots_3d(path: Path, snapshots: list[dict], case, outline=None, cou
     snap = snapshots[picks[-1]]
     ax = fig.add_subplot(nrow, ncol, panels, projection="3d")
     fluid = np.nonzero(snap["kind"] == 0)[0]
-    fluid = fluid[::max(1, len(fluid) // 20000)]
-    ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 1], snap["x"][fluid, 2], s=1.0, c=values_of(snap, fluid),
+    stride = max(1, len(fluid) // 20000)
+    fluid = fluid[::stride]
+    # the view's box spans about 60 % of the panel along its longest side; a marker stands for
+    # ``stride`` particles, so it is that much wider in volume
+    view = _marker_size(dx * stride ** (1.0 / 3.0), 72.0 * 0.6 * panel_w / max(length, breadth, height), 1.0, 60.0)
+    ax.scatter(snap["x"][fluid, 0], snap["x"][fluid, 1], snap["x"][fluid, 2], s=view, c=values_of(snap, fluid),
                cmap=cmap, vmin=vmin, vmax=vmax, linewidths=0)
+    draw_probes_3d(ax, case, snap)
     ax.set_box_aspect((length, breadth, height))
     ax.set_xlim(tank.lower[0], tank.upper[0])  # the whole tank, not only where the fluid is
     ax.set_ylim(tank.lower[1], tank.upper[1])
     ax.set_zlim(tank.lower[2], tank.upper[2])
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
+    _tidy_3d_axes(ax)
     ax.set_title(f"t = {snap['time']:.3f} s (3D view)", fontsize=9)
     if sc is not None:
         fig.colorbar(sc, ax=fig.axes, label=label, shrink=0.8)
