@@ -7,6 +7,7 @@ input (the message names the key), 130 interrupted.
 
 from __future__ import annotations
 
+import io
 import json
 import sys
 from pathlib import Path
@@ -383,27 +384,78 @@ def _print_design(spec, outcome) -> None:
                   highlight=False, soft_wrap=True)
 
 
-def _print_study(spec, outcome) -> None:
-    from .plots import short_label
+def _study_header(column: str, unit: str, metric: bool = False, plain: bool = False) -> tuple[str, bool]:
+    """A study table's header, three short lines (so that a narrow terminal never cuts a word):
+    the key's section or the metric's group ("max elevation"), its last part or source, its
+    unit in brackets (escaped: rich reads "[m]" as markup); with True when a key's long section
+    was cut ("…load" for motion.structure.sway.load)."""
+    head, _, tail = column.rpartition(".") if "." in column else ("", "", column)
+    if metric and head:
+        head = head.replace("_", " ")
+    elif metric:
+        head, tail = column.replace("_", " "), ""
+    cut = not metric and len(head) > 12
+    if cut:
+        head = "…" + head.rpartition(".")[2]
+    text = "\n".join((head, tail, f"[{unit}]" if unit else ""))
+    return (text if plain else escape(text)), cut
+
+
+def study_table(spec, outcome, width: int = 80, most: int = 6) -> tuple[Table, list[str]]:
+    """The table ``sloshsph sweep`` prints (a row per run: its parameters, up to ``most``
+    metrics, its status) with the notes below it: as many metrics as fit in ``width``
+    columns without breaking a header's word (the rest are in results.csv), the full keys of
+    headers that were shortened."""
+    from rich import box
+
+    from .config import unit_of
+    from .plots import metric_unit, short_label
 
     def _short(value) -> str:
         return "—" if value is None or value != value else f"{value:.4g}"
 
-    table = Table(show_header=True, header_style="bold")
-    shown = spec.metrics[:6]
+    case = spec.cases[0] if getattr(spec, "cases", None) else None
     keys = spec.keys  # a whole table or list (a baffle list) by its short label: "vertical 0.1 m"
-    table.add_column("run", no_wrap=True)
-    for col in (*keys, *shown):
-        table.add_column(col, overflow="fold", max_width=28)
-    table.add_column("status", no_wrap=True)
-    for run in spec.runs:
-        row = outcome.rows.get(run.name)
-        if row is None:
-            continue
-        table.add_row(run.name, *(escape(short_label(run.params[k])) for k in keys),
-                      *(_short(row["metrics"].get(m, float("nan"))) for m in shown),
-                      row["status"] if row["status"] == "completed" else f"[red]{row['status']}[/]")
+    shown = list(spec.metrics[:most])
+    rows = [(run, outcome.rows[run.name]) for run in spec.runs if run.name in outcome.rows]
+    while True:
+        table = Table(show_header=True, header_style="bold", box=box.SIMPLE_HEAD, pad_edge=False,
+                      collapse_padding=True)
+        table.add_column("run", no_wrap=True)
+        cut, words = [], []  # the headers' words, which must show whole
+        for col, unit, metric in [*((k, unit_of(k, case), False) for k in keys),
+                                  *((m, metric_unit(m), True) for m in shown)]:
+            header, shortened = _study_header(col, unit, metric)
+            words += _study_header(col, unit, metric, plain=True)[0].split()
+            table.add_column(header, overflow="fold", max_width=28)
+            if shortened:
+                cut.append(f"{' '.join(header.splitlines()[:2])} = {col}")
+        table.add_column("status", no_wrap=True)
+        for run, row in rows:
+            table.add_row(run.name, *(escape(short_label(run.params[k])) for k in keys),
+                          *(_short(row["metrics"].get(m, float("nan"))) for m in shown),
+                          row["status"] if row["status"] == "completed" else f"[red]{row['status']}[/]")
+        trial = Console(width=width, record=True, file=io.StringIO())
+        trial.print(table)
+        text = trial.export_text()
+        if len(shown) <= 1 or all(word in text for word in words):
+            break
+        shown.pop()
+    notes = []
+    left = len(spec.metrics) - len(shown)
+    if left:
+        notes.append(f"{left} more metric column{'s' if left != 1 else ''} in results.csv "
+                     f"({', '.join(spec.metrics[len(shown):])})")
+    if cut:
+        notes.append("columns: " + "; ".join(cut))
+    return table, notes
+
+
+def _print_study(spec, outcome) -> None:
+    table, notes = study_table(spec, outcome, out_console.width)
     out_console.print(table)
+    for note in notes:
+        out_console.print(note, highlight=False)
     done = len(outcome.ran)
     note = f", {len(outcome.skipped)} already complete" if outcome.skipped else ""
     console.print(f"{done} run(s) in {outcome.wall_seconds:.1f} s{note}; results: {outcome.out / 'results.csv'}"

@@ -643,6 +643,68 @@ def commented_toml(case: Case) -> str:
     return "\n".join(lines) + "\n"
 
 
+_BRACKET = re.compile(r"(\w*)\s*\[([^\[\]]*)\]")
+_ROTATIONS = ("roll", "pitch", "yaw")
+
+
+def unit_of(key: str, case=None) -> str:
+    """The unit of a dotted case key, as its field description in this schema gives it in
+    brackets (the comment :func:`commented_toml` writes above the key): ``"motion.period"`` →
+    ``"s"``, ``"fill.0.depth"`` → ``"m"``, ``"sph.artificial_viscosity.alpha"`` → ``"-"``;
+    ``""`` for a table, a key without a unit or an unknown key.  A description with one unit
+    per variant ("sinusoid: amplitude [m]; roll: amplitude [deg]", "spring [N/m] or torsional
+    spring [N·m/rad]") gives the first, or with ``case`` (a resolved case) the one of the case's
+    variant: its section's type, shape or dof, a rotation (roll, pitch, yaw) the angular one.
+    For figure axes and tables (``study.png``): one source of units, the schema."""
+    cls, obj, owner, field, rotation = Case, case, None, None, False
+    for part in key.split("."):
+        if part.isdigit():  # an entry of an array of tables: the class stays the entry's
+            index = int(part)
+            obj = obj[index] if isinstance(obj, list) and index < len(obj) else None
+            field = None
+            continue
+        if cls is None or part not in cls.model_fields:
+            return ""
+        field = cls.model_fields[part]
+        owner, obj = obj, (getattr(obj, part, None) if obj is not None else None)
+        cls = _section_of(field.annotation)
+        rotation = rotation or part in _ROTATIONS
+    if field is None or cls is not None or not field.description:
+        return ""  # a table, an entry of an array of tables, or a key without a description
+    variant = next((str(getattr(owner, a)) for a in ("type", "shape", "dof") if isinstance(getattr(owner, a, None), str)),
+                   None)
+    rotation = rotation or variant in _ROTATIONS
+    units = []  # (unit, labels of the clause it stands in, the word before it)
+    for clause in re.split(r";(?![^\[]*\])", field.description):  # at the ";" outside brackets
+        label = re.match(r"\s*([\w/]+):\s", clause)
+        labels = set(label.group(1).split("/")) if label else set()
+        for word, inside in _BRACKET.findall(clause):
+            unit = inside.split(";")[0].strip()  # "[m³; 2D: m² per metre of depth]": m³
+            if unit and "," not in unit and "..." not in unit:
+                units.append((unit, labels, word))
+    if not units:
+        return ""
+    if variant is not None:
+        for names in ({variant}, {"roll"} if variant in _ROTATIONS else set()):
+            hit = next((u for u, labels, word in units if names & labels or word in names), None)
+            if hit is not None:
+                return hit
+    if rotation and " or " in field.description:
+        return units[-1][0]
+    return units[0][0]
+
+
+def _section_of(annotation):
+    """The Section class a field holds (directly, optionally, or as a list of them), else None."""
+    if isinstance(annotation, type) and issubclass(annotation, Section):
+        return annotation
+    for arg in getattr(annotation, "__args__", ()) or ():
+        found = _section_of(arg)
+        if found is not None:
+            return found
+    return None
+
+
 def _commented_table(lines: list[str], model, path: str, header: str | None) -> None:
     """``model``'s keys under ``header`` (None: the top level), then its tables and arrays of
     tables."""

@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 
 from .analytic import natural_frequency  # noqa: E402
 from .config import PROBE_UNITS as UNITS  # noqa: E402
+from .config import unit_of  # noqa: E402
 from .frames import Kinematics, transform  # noqa: E402
 from .io import read_probes_csv, read_snapshots  # noqa: E402
 from .probes import impacts  # noqa: E402
@@ -409,12 +410,30 @@ def plot_comparison(path: Path, runs: list, probe: str, peaks: dict, quantity: s
 # parameter studies (sloshsph sweep)
 STUDY_UNITS = {"peak": "Pa", "impulse": "Pa·s", "max_elevation": "m", "max_rise": "m", "max_force": "N/m",
                "wall_seconds": "s", "leaked_particles": "", "spilled_particles": "", "steps": "",
-               "particles": "", "max_sway": "m", "max_heave": "m", "max_roll": "deg", "damping_ratio": "-"}
+               "particles": "", "max_sway": "m", "max_heave": "m", "max_roll": "deg", "damping_ratio": "-",
+               "max_surge": "m", "max_pitch": "deg", "max_yaw": "deg"}
+
+
+def metric_unit(column: str) -> str:
+    """The unit of a study's metric column ("peak.left_20mm" → "Pa"); "" for a count."""
+    return STUDY_UNITS.get(column.split(".", 1)[0], "")
+
+
+def _first_case(study):
+    """The study's first resolved case (its variant picks a unit: a roll's amplitude in deg)."""
+    return study.cases[0] if getattr(study, "cases", None) else None
 
 
 def _metric_label(column: str) -> str:
-    unit = STUDY_UNITS.get(column.split(".", 1)[0], "")
+    unit = metric_unit(column)
     return f"{column} [{unit}]" if unit else column
+
+
+def parameter_label(key: str, case=None) -> str:
+    """An axis label for a study's varied key with its unit from the case schema
+    (:func:`sloshsph.config.unit_of`): "motion.period [s]"; the bare key when it has none."""
+    unit = unit_of(key, case)
+    return f"{key} [{unit}]" if unit else key
 
 
 def _is_number(value) -> bool:
@@ -463,7 +482,7 @@ def _lines(path, study, done, values, metrics, key) -> None:
     for ax, metric in zip(axes, metrics):
         ys = np.array([values[run.name].get(metric, np.nan) for run in done], float)
         ax.plot(xs[order], ys[order], "o-", color="tab:blue")
-        ax.set_xlabel(key)
+        ax.set_xlabel(parameter_label(key, _first_case(study)))
         ax.set_ylabel(_metric_label(metric))
         ax.grid(alpha=0.3)
     fig.suptitle(f"{study.name}: {len(done)} runs of {study.base}")
@@ -488,10 +507,10 @@ def _curves(path, study, done, values, metrics, key) -> None:
             empty = other == "fill" and level == []
             ax.plot(xs[order], ys[order], "--" if empty else "o-", color="k" if empty else f"C{index}",
                     label="no liquid" if empty else short_label(level), ms=3.5, lw=1.1)
-        ax.set_xlabel(key)
+        ax.set_xlabel(parameter_label(key, _first_case(study)))
         ax.set_ylabel(_metric_label(metric))
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, title=other, title_fontsize=7)
+        ax.legend(fontsize=7, title=parameter_label(other, _first_case(study)), title_fontsize=7)
     fig.suptitle(f"{study.name}: {len(done)} runs of {study.base}")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -572,8 +591,8 @@ def _heat_maps(path, study, done, values, metrics) -> None:
         fig.colorbar(image, ax=ax, label=_metric_label(metric))
         ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs], fontsize=8)
         ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys], fontsize=8)
-        ax.set_xlabel(kx)
-        ax.set_ylabel(ky)
+        ax.set_xlabel(parameter_label(kx, _first_case(study)))
+        ax.set_ylabel(parameter_label(ky, _first_case(study)))
         if depth_key and period_key and len(xs) > 1 and len(ys) > 1:
             # linear first-mode period T1 = 2π/ω1, ω1² = g·k1·tanh(k1·h), k1 = π/L
             # (Faltinsen & Timokha 2009), drawn in the axes' index coordinates

@@ -6,7 +6,7 @@ import tomllib
 
 import pytest
 
-from sloshsph.config import builtin_case_names, case_to_toml
+from sloshsph.config import builtin_case_names, case_to_toml, unit_of
 from sloshsph.errors import CaseError
 from sloshsph.setup import resolve_case
 
@@ -93,3 +93,21 @@ def test_cases_lists_descriptions():
     assert result.returncode == 0
     for name in EXPECTED_CASES:
         assert name in result.stdout
+
+
+@pytest.mark.parametrize("key, unit", [
+    ("motion.period", "s"), ("motion.amplitude", "m"), ("fill.0.depth", "m"), ("particles.dx", "m"),
+    ("fluid.density", "kg/m³"), ("fluid.viscosity", "m²/s"), ("sph.artificial_viscosity.alpha", "-"),
+    ("motion.structure.sway.load.period", "s"), ("motion.structure.sway.stiffness", "N/m"),
+    ("fill", ""), ("case.description", ""), ("baffle", ""), ("no.such.key", ""),
+])
+def test_unit_of_reads_the_schema(key, unit):
+    """study.png's axes and the study table take units from the fields' descriptions."""
+    assert unit_of(key) == unit
+
+
+def test_unit_of_a_rotation_is_its_angle():
+    """One description, a unit per variant: a pitched tank's amplitude is in degrees."""
+    pitch, sway = resolve_case("akyildiz-2006-pitch", []), resolve_case("kishev-2006", [])
+    assert (unit_of("motion.amplitude", pitch), unit_of("motion.amplitude", sway)) == ("deg", "m")
+    assert unit_of("motion.period", pitch) == "s"

@@ -50,3 +50,38 @@ def test_progress_line_fits_the_terminal(width):
     assert len(line) <= width and "…" not in line, line
     assert re.search(r"t = 0\.1000 s .* 50\.0 % .*particle-steps/s \d+:\d\d:\d\d \S+$", line), line
     assert ("3171 steps" in line) == (width >= 110)
+
+
+@pytest.mark.parametrize("study", ["resonance-map", "kishev-baffles"])
+def test_study_table_headers_stay_whole_at_80_columns(study, monkeypatch):
+    """``sloshsph sweep``'s table in an 80-column terminal: short headers (section, name,
+    unit on lines of their own) that no column cuts into fragments ("0.dep", "ta_le"); the
+    metrics that do not fit are named below it."""
+    from types import SimpleNamespace
+
+    from sloshsph.sweep import load_study
+
+    spec = load_study(study)
+    rows = {run.name: {"status": "completed", "metrics": {m: 1234.5678 for m in spec.metrics}}
+            for run in spec.runs[:4]}
+    outcome = SimpleNamespace(rows=rows, ran=list(rows), skipped=[], wall_seconds=1.0, out=Path("out"), figures=[])
+    console, buffer = _console(80)
+    monkeypatch.setattr(cli, "out_console", console)
+    monkeypatch.setattr(cli, "console", _console(80)[0])
+    cli._print_study(spec, outcome)
+    text = ANSI.sub("", buffer.getvalue())
+    lines = text.splitlines()
+    assert max(len(line) for line in lines) <= 80
+    header = "\n".join(lines[:lines.index(next(line for line in lines if "─" in line))])
+    words = set(header.split())
+    for key in spec.keys:
+        assert key.rpartition(".")[2] in words, header
+    assert {"run", "status", "peak", "left_20mm", "[Pa]"} <= words, header
+    if study == "resonance-map":
+        assert {"depth", "period", "[m]", "[s]", "eta_left"} <= words, header
+    table, notes = cli.study_table(spec, outcome, 80)
+    shown = len(table.columns) - 2 - len(spec.keys)
+    assert 1 <= shown <= 6
+    if shown < len(spec.metrics):  # the rest are named, not silently dropped
+        assert all(m in text for m in spec.metrics[shown:]) and "results.csv" in notes[0]
+    assert "1234.5678" not in text and "1235" in text

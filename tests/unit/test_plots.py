@@ -50,3 +50,13 @@ def test_speed_scale_is_the_fluids_99th_percentile_not_a_fixed_top():
     still = [{"kind": np.zeros(10, np.int8), "v": np.zeros((10, 2))}]
     assert speed_scale(case, still) == pytest.approx(0.01 * reference_speed(case))
 
+
+def test_study_axes_carry_units():
+    """study.png's parameter axes: the key and its unit from the schema."""
+    from sloshsph.plots import metric_unit, parameter_label
+
+    assert parameter_label("motion.period") == "motion.period [s]"
+    assert parameter_label("fill.0.depth") == "fill.0.depth [m]"
+    assert parameter_label("baffle") == "baffle"
+    assert parameter_label("motion.amplitude", resolve_case("akyildiz-2006-pitch", [])) == "motion.amplitude [deg]"
+    assert (metric_unit("peak.left_20mm"), metric_unit("max_pitch"), metric_unit("leaked_particles")) == ("Pa", "deg", "")
