@@ -21,6 +21,13 @@ def _png(path: Path) -> str:
     return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
 
 
+def _count(n, noun: str) -> str:
+    """``n`` and ``noun``, plural unless ``n`` is 1: "1 thread", "2 threads"; "? threads" when unknown."""
+    if n is None:
+        return f"? {noun}s"
+    return f"{n} {noun}{'' if n == 1 else 's'}"
+
+
 def write_report(out: Path) -> Path:
     """``report.html``: summary, impacts, force maxima, figures and configuration of a run
     folder, in one file with the figures embedded (it can be attached to an email)."""
@@ -38,7 +45,8 @@ def write_report(out: Path) -> Path:
             ("particles", f"{summary.get('particles_fluid')} fluid + {summary.get('particles_boundary')} wall"),
             ("simulated", f"{summary.get('simulated_seconds', 0):.4g} s in {summary.get('steps')} steps"),
             ("wall time", f"{summary.get('wall_seconds', 0):.1f} s (+ {summary.get('compile_seconds', 0):.1f} s compile/load)"),
-            ("speed", f"{summary.get('particle_steps_per_second', 0):.3g} particle-steps/s on {summary.get('threads', '?')} threads"),
+            ("speed", f"{summary.get('particle_steps_per_second', 0):.3g} particle-steps/s on "
+                      f"{_count(summary.get('threads'), 'thread')}"),
             ("boundary / kernel / integrator", f"{summary.get('boundary')} / {summary.get('kernel')} / {summary.get('integrator')}"),
             ("leaked / spilled / dropped particles",
              f"{summary.get('leaked_particles')} / {summary.get('spilled_particles')} / {summary.get('dropped_particles', 0)}"),

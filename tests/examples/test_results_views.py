@@ -158,3 +158,14 @@ def test_comparison_legend_signs():
     assert _signed_percent(-74.0) == "−74 %"
     assert _signed_percent(12.4) == "+12 %"
     assert _signed_percent(-0.2) == _signed_percent(0.0) == "±0 %"
+
+
+@pytest.mark.parametrize("threads, words", [(1, "on 1 thread<"), (2, "on 2 threads<")])
+def test_report_counts_threads_in_good_english(tmp_path, threads, words):
+    """report.html's speed row: "on 1 thread", not "on 1 threads"."""
+    from sloshsph.report import write_report
+
+    (tmp_path / "summary.json").write_text(json.dumps({"case": "x", "status": "completed", "threads": threads,
+                                                       "particle_steps_per_second": 1e6}))
+    page = write_report(tmp_path).read_text()
+    assert words in page and "1 threads" not in page
