@@ -265,7 +265,9 @@ def test_builtin_studies_load():
     from sloshsph.sweep import builtin_study_names
 
     names = builtin_study_names()
-    assert {"kishev-baffles", "bredmose-baffles", "resonance-map"} <= set(names)
+    assert {"kishev-baffles", "bredmose-baffles", "resonance-map", "tld-tuning"} <= set(names)
+    for name in names:  # each is valid TOML that resolves (tld-tuning's comment once was not)
+        assert load_study(name).runs
     kishev = load_study("kishev-baffles")
     assert [r.params["case.description"] for r in kishev.runs] == ["no baffle", "vertical 0.05 m",
                                                                    "vertical 0.1 m", "arrow 0.1 m"]
