@@ -671,7 +671,7 @@ def unit_of(key: str, case=None) -> str:
         rotation = rotation or part in _ROTATIONS
     if field is None or cls is not None or not field.description:
         return ""  # a table, an entry of an array of tables, or a key without a description
-    variant = next((str(getattr(owner, a)) for a in ("type", "shape", "dof") if isinstance(getattr(owner, a, None), str)),
+    variant = next((getattr(owner, a) for a in ("type", "shape", "dof") if isinstance(getattr(owner, a, None), str)),
                    None)
     rotation = rotation or variant in _ROTATIONS
     units = []  # (unit, labels of the clause it stands in, the word before it)

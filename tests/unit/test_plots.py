@@ -59,4 +59,4 @@ def test_study_axes_carry_units():
     assert parameter_label("fill.0.depth") == "fill.0.depth [m]"
     assert parameter_label("baffle") == "baffle"
     assert parameter_label("motion.amplitude", resolve_case("akyildiz-2006-pitch", [])) == "motion.amplitude [deg]"
-    assert (metric_unit("peak.left_20mm"), metric_unit("max_pitch"), metric_unit("leaked_particles")) == ("Pa", "deg", "")
+    assert [metric_unit(m) for m in ("peak.left_20mm", "max_pitch", "leaked_particles")] == ["Pa", "deg", ""]
