@@ -15,7 +15,7 @@ sloshsph`` stays light.
 
 from . import kernel_cache
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 kernel_cache.configure()
 
