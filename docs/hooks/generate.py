@@ -59,12 +59,15 @@ def _type_name(annotation) -> str:
         base, *meta = args
         if typing.get_origin(base) is list:
             inner = _type_name(typing.get_args(base)[0])
-            sizes = {(getattr(m, "min_length", None), getattr(m, "max_length", None)) for m in meta}
-            for low, high in sizes:
-                if low is not None and low == high:
-                    return "[" + ", ".join([inner] * low) + "]"
-                if low is not None and high is not None:
-                    return f"[{inner} × {low}–{high}]"
+            low = high = None
+            for m in meta:  # a pydantic Field(min_length=…) keeps its bounds in .metadata
+                for bound in [m, *getattr(m, "metadata", [])]:
+                    low = getattr(bound, "min_length", None) or low
+                    high = getattr(bound, "max_length", None) or high
+            if low is not None and low == high:
+                return "[" + ", ".join([inner] * low) + "]"
+            if low is not None and high is not None:
+                return f"[{inner} × {low}–{high}]"
         return _type_name(base)
     if origin is typing.Literal:
         return " | ".join(f'`"{a}"`' if isinstance(a, str) else f"`{a}`" for a in args)
@@ -79,6 +82,15 @@ def _type_name(annotation) -> str:
     if isinstance(annotation, type):
         return annotation.__name__
     return str(annotation).replace("typing.", "")
+
+
+def _field_type(field) -> str:
+    """A field's type; pydantic moves the bounds of a top-level ``Annotated`` into
+    ``field.metadata``, so they are put back first."""
+    annotation = field.annotation
+    if field.metadata:
+        annotation = typing.Annotated[(annotation, *field.metadata)]
+    return _type_name(annotation)
 
 
 def _default(field) -> str:
@@ -174,7 +186,7 @@ def case_file_page() -> str:
             continue
         lines += ["| key | type | default | meaning |", "|---|---|---|---|"]
         for name, field in leaves:
-            lines.append(f"| `{name}` | {_cell(_type_name(field.annotation))} | {_cell(_default(field))} | "
+            lines.append(f"| `{name}` | {_cell(_field_type(field))} | {_cell(_default(field))} | "
                          f"{_text(field.description)} |")
         lines.append("")
     return "\n".join(lines) + "\n"
@@ -294,8 +306,8 @@ def _outcomes() -> list[dict]:
 def _row(check: dict) -> str:
     ref = "—" if check["reference"] is None else f"{check['reference']:.4g}"
     verdict = {True: "pass", False: "**fail**", None: "reported"}[check["ok"]]
-    return (f"| {_cell(check['name'])} | {check['value']:.4g} | {ref} | {_cell(check['unit'])} | "
-            f"{_cell(check['tolerance'])} | {verdict} |")
+    return (f"| {_text(check['name'])} | {check['value']:.4g} | {ref} | {_text(check['unit'])} | "
+            f"{_text(check['tolerance'])} | {verdict} |")
 
 
 def _counts(outcome: dict) -> str:
@@ -313,7 +325,7 @@ def gallery_pages() -> dict[str, str]:
         "|---|---|---|---|",
     ]
     for o in outcomes:
-        index.append(f"| [{o['case']}]({o['case']}.md) | {_cell(o['title'])} | {_counts(o)} | "
+        index.append(f"| [{o['case']}]({o['case']}.md) | {_text(o['title'])} | {_counts(o)} | "
                      f"{o['wall_seconds']:.0f} |")
     index += ["", "A check is judged by the tolerance in its row (*pass* / **fail**) or *reported* only.", ""]
     pages[SUMMARY] = "\n".join(index) + "\n"
