@@ -327,7 +327,7 @@ def gallery_pages() -> dict[str, str]:
     for o in outcomes:
         index.append(f"| [{o['case']}]({o['case']}.md) | {_text(o['title'])} | {_counts(o)} | "
                      f"{o['wall_seconds']:.0f} |")
-    index += ["", "A check is judged by the tolerance in its row (*pass* / **fail**) or *reported* only.", ""]
+    index += [f"| total | | | {sum(o['wall_seconds'] for o in outcomes):.0f} |", ""]
     pages[SUMMARY] = "\n".join(index) + "\n"
     for o in outcomes:
         source = f"validation/results/{o['case']}.json"
