@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import inspect
 import json
+import re
 import types
 import typing
 from pathlib import Path
@@ -51,12 +52,30 @@ def _is_list(annotation) -> bool:
     return any(_is_list(a) for a in typing.get_args(annotation) if typing.get_origin(a) is not typing.Annotated)
 
 
+_BOUNDS = (("gt", ">"), ("ge", "≥"), ("lt", "<"), ("le", "≤"))
+
+
+def _bounds(meta) -> str:
+    """The bounds a number must keep (``Field(gt=0, le=0.5)``): ``> 0, ≤ 0.5``."""
+    found = []
+    for m in meta:
+        for bound in [m, *getattr(m, "metadata", [])]:
+            for attr, sign in _BOUNDS:
+                value = getattr(bound, attr, None)
+                if value is not None and not isinstance(value, bool):
+                    found.append(f"{sign} {value}")
+    return ", ".join(dict.fromkeys(found))
+
+
 def _type_name(annotation) -> str:
     """A short, readable type: ``float``, ``"auto" | float``, ``[float, float]``, ``"a" | "b"``."""
     origin = typing.get_origin(annotation)
     args = typing.get_args(annotation)
     if origin is typing.Annotated:
         base, *meta = args
+        bounds = _bounds(meta)
+        if bounds and typing.get_origin(base) is not list:
+            return f"{_type_name(base)} ({bounds})"
         if typing.get_origin(base) is list:
             inner = _type_name(typing.get_args(base)[0])
             low = high = None
@@ -126,6 +145,13 @@ def _text(text: str) -> str:
     return _cell(text.replace("[", "\\[").replace("]", "\\]"))  # "[m] [-]" is no reference link
 
 
+def _docstring(doc: str) -> str:
+    """A model's docstring as one Markdown paragraph: reST roles and double backquotes as code,
+    brackets escaped (``[sph.coulomb]: …`` would be a link definition)."""
+    doc = re.sub(r":\w+:`~?([^`]+)`", r"`\1`", doc.replace("``", "`"))
+    return doc.replace("[", "\\[").replace("]", "\\]").replace("\n", " ")
+
+
 def _sections(model: type[BaseModel], path: str, array: bool, out: list) -> None:
     """``model``'s table (its plain keys), then its sub-tables; a model shared by several keys of
     one table (the structure's degrees of freedom) is written once for all of them."""
@@ -180,7 +206,7 @@ def case_file_page() -> str:
         lines += [f"## `{header}`", ""]
         doc = inspect.getdoc(model)
         if doc and model.__doc__ and "__doc__" not in doc and not doc.startswith(model.__name__ + "("):
-            lines += [doc.replace("\n", " "), ""]
+            lines += [_docstring(doc), ""]
         if not leaves:
             lines += ["(sub-tables only)", ""]
             continue
