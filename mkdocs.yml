@@ -45,6 +45,8 @@ plugins:
             separate_signature: true
             show_signature_annotations: true
             filters: ["!^_"]
+            extensions:
+              - docs/hooks/sphinx_roles.py:SphinxRoles
 
 markdown_extensions:
   - admonition
