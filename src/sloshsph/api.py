@@ -178,8 +178,9 @@ def run(case: Case, out: str | Path | None = None, *, progress: bool | None = No
         try:
             if not resume:
                 refuse_or_clear(out, overwrite)
-                write_run_id(out, run_id, case.case.name)
             atomic_write_text(out / "config.toml", config_text)
+            if not resume:
+                write_run_id(out, run_id, case.case.name)
         except OSError as err:
             (out / "config.toml.tmp").unlink(missing_ok=True)
             raise output_error(out, err, "write to") from None

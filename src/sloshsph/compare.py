@@ -15,7 +15,8 @@ from .errors import CompareError
 from .io import read_probes_csv, write_json
 from .plots import plot_comparison
 
-QUANTITY = {"pressure": "pressure", "elevation": "elevation", "front": "front position"}
+QUANTITY = {"pressure": "pressure", "point_pressure": "pressure", "elevation": "elevation",
+            "front": "front position"}
 
 
 def load_run(folder: Path) -> tuple[str, dict]:

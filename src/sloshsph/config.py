@@ -308,12 +308,16 @@ class OutputSection(_Section):
         "width and height), when the weakly-compressible start rings")
 
 
-PROBE_UNITS = {"pressure": "Pa", "front": "m", "elevation": "m"}  # each probe type's reading
+PROBE_UNITS = {"pressure": "Pa", "point_pressure": "Pa", "front": "m", "elevation": "m"}  # each probe type's reading
+PRESSURE_PROBES = ("pressure", "point_pressure")  # the probe types that read a pressure
 
 
 class Probe(_Section):
     name: str = Field(..., description="column name in probes.csv")
-    type: Literal["pressure", "front", "elevation"] = Field(..., description="probe kind")
+    type: Literal["pressure", "point_pressure", "front", "elevation"] = Field(
+        ..., description='probe kind: "pressure" a wall transducer (its position on a wall of the tank, a baffle '
+        'or an obstacle, within dx/10), "point_pressure" the pressure at a point in the liquid, "elevation" a '
+        'wave gauge, "front" the leading edge')
     diameter: float = Field(0.0, ge=0, description="pressure: sensor face diameter [m]; the reading "
                             "is the mean over 5 points across the face (0: a point sensor)")
     position: Union[Point, None] = Field(None, description="pressure: point [x, y] (3D: [x, y, z]) in the "
@@ -330,11 +334,14 @@ class Probe(_Section):
 
     @model_validator(mode="after")
     def _fields_for_type(self):
-        if self.type == "pressure" and (self.position is None or len(self.position) not in (2, 3)):
-            raise ValueError("a pressure probe needs position = [x, y] (3D: [x, y, z])")
+        if self.type in PRESSURE_PROBES and (self.position is None or len(self.position) not in (2, 3)):
+            raise ValueError(f"a {self.type} probe needs position = [x, y] (3D: [x, y, z])")
+        if self.type == "point_pressure" and (self.diameter or self.offset != "auto"):
+            raise ValueError("diameter and offset belong to a wall transducer (type = \"pressure\"); a "
+                             "point_pressure probe reads at its position")
         if self.type == "elevation" and self.x is None:
             raise ValueError("an elevation probe needs x")
-        if self.low_pass and self.type != "pressure":
+        if self.low_pass and self.type not in PRESSURE_PROBES:
             raise ValueError("low_pass is a pressure transducer's bandwidth")
         return self
 

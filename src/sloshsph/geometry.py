@@ -400,7 +400,17 @@ class BoxSolid:
         return float(np.prod(extent))
 
     def nearest_face(self, point) -> tuple[float, np.ndarray]:
-        return nearest_face(self.lower, self.upper, point)
+        """(distance, outward unit normal) of the box's surface nearest to ``point``: from
+        outside, the Euclidean distance to the box (not to a face's plane, which a point beside
+        the box can lie on) and the normal of the face it is beyond the most."""
+        p = np.asarray(point, float)
+        beyond = np.maximum(np.maximum(self.lower - p, p - self.upper), 0.0)
+        if not np.any(beyond > 0.0):
+            return nearest_face(self.lower, self.upper, p)
+        axis = int(np.argmax(beyond))
+        normal = np.zeros(3)
+        normal[axis] = -1.0 if p[axis] < self.lower[axis] else 1.0
+        return float(np.linalg.norm(beyond)), normal
 
 
 class PrismSolid:
@@ -744,6 +754,7 @@ def _contains(points, verts, segs, margin):
 
 @njit(cache=True, parallel=True)
 def _distances(points, segs):
+    """Distance of each point (N, 2) to the nearest of the segments (M, 4: x0, y0, x1, y1) [m]."""
     out = np.empty(points.shape[0])
     for i in prange(points.shape[0]):
         out[i] = _segment_distance(points[i, 0], points[i, 1], segs)
@@ -910,3 +921,6 @@ def _sample_face(face: np.ndarray, spacing: float) -> np.ndarray:
     grid = grid[inside_polygon(grid, flat)]
     edges = sample_polyline(face, True, spacing)
     return np.concatenate([centre + grid[:, :1] * u + grid[:, 1:] * w, edges])
+
+
+segment_distances = _distances  # the public name (setup.wall_distance)

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .analytic import natural_frequency  # noqa: E402
-from .config import PROBE_UNITS as UNITS  # noqa: E402
+from .config import PRESSURE_PROBES, PROBE_UNITS as UNITS  # noqa: E402
 from .config import unit_of  # noqa: E402
 from .frames import Kinematics, transform  # noqa: E402
 from .io import read_probes_csv, read_snapshots  # noqa: E402
@@ -105,7 +105,7 @@ def probe_marks(case) -> tuple[list[tuple[str, np.ndarray]], list[tuple[str, np.
     low, high = float(tank.lower[-1]), float(tank.upper[-1])
     transducers, gauges = [], []
     for probe in case.probe:
-        if probe.type == "pressure":
+        if probe.type in PRESSURE_PROBES:
             transducers.append((probe.name, np.asarray(probe.position, float)[:dim]))
         elif probe.type == "elevation":
             plan = [float(probe.x)] + ([float(probe.y or 0.0)] if dim == 3 else [])
@@ -349,7 +349,7 @@ def plot_probes(path: Path, probes: dict[str, np.ndarray], case, references: dic
                 rt, rv, label = references[name]
                 ax.plot(rt, rv, "--", lw=1.6, color=line.get_color(), alpha=0.8, label=label)
                 top.append(1.5 * np.max(rv))
-        if kind == "pressure" and top and max(top) > 0:
+        if kind in PRESSURE_PROBES and top and max(top) > 0:
             # isolated acoustic spikes would flatten everything else: clip, and say so
             ax.set_ylim(top=max(top))
             ax.text(0.01, 0.97, "y-axis clipped at 1.3× the 99.9th percentile; ▼ impact peaks (Pa)",
@@ -671,6 +671,6 @@ def redraw(out: Path, case) -> list[Path]:
     probe_data = read_probes_csv(out / "probes.csv") if (out / "probes.csv").is_file() else {"time": np.zeros(0)}
     threshold = case.derived.impact_threshold
     events = {p.name: impacts(probe_data["time"], probe_data[p.name], threshold, case.output.impact_separation)
-              for p in case.probe if p.type == "pressure" and p.name in probe_data}
+              for p in case.probe if p.type in PRESSURE_PROBES and p.name in probe_data}
     motion = read_probes_csv(out / "motion.csv") if (out / "motion.csv").is_file() else None
     return write_run_plots(out, case, probe_data, events, motion)

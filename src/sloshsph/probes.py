@@ -22,6 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .config import PRESSURE_PROBES
 from .frames import tank_frame_point
 from .kernels import kernel_w_dw
 from .geometry3d import wall_normal
@@ -142,7 +143,9 @@ class ProbeSet:
         points = []
         self.face_points = FACE_POINTS
         for probe in case.probe:
-            if probe.type == "pressure":
+            if probe.type == "point_pressure":  # in the liquid: no wall, no face
+                points.extend(face_points(np.asarray(probe.position, float), np.eye(engine.params.dim)[-1], 0.0))
+            elif probe.type == "pressure":
                 offset = h if probe.offset == "auto" else float(probe.offset)
                 point = np.asarray(probe.position, float)
                 normal = engine.tank.inward_normal(point) if engine.params.dim == 2 else \
@@ -159,7 +162,7 @@ class ProbeSet:
         self._face = np.zeros(len(points) // self.face_points)
         # transducers with a bandwidth: their index among the pressure probes, time constant,
         # and the filter's state (the reading), updated every step by :meth:`filter_step`
-        pressure = [p for p in case.probe if p.type == "pressure"]
+        pressure = [p for p in case.probe if p.type in PRESSURE_PROBES]
         self.filtered = np.array([k for k, p in enumerate(pressure) if p.low_pass > 0.0], int)
         self.tau = np.array([1.0 / (2.0 * math.pi * pressure[k].low_pass) for k in self.filtered])
         self.reading = np.full(len(self.filtered), np.nan)  # nan: not started (takes the first value)
@@ -204,7 +207,7 @@ class ProbeSet:
         values, k_pressure, k_elev = [], 0, 0
         front = None
         for kind in self.kinds:
-            if kind == "pressure":
+            if kind in PRESSURE_PROBES:
                 values.append(float(self._face[k_pressure]))
                 k_pressure += 1
             elif kind == "front":

@@ -22,7 +22,7 @@ import numpy as np
 from . import config
 from .boundaries import BOUNDARIES, WallPlacement, WallScales, WallTreatment
 from .errors import CaseError, GeometryError
-from .geometry import BoxSolid, GaugeColumn, PrismSolid, Tank, baffle_polygons, gauge_column, baffle_solids_3d, build_tank, layer_depth, opening_height, fill_boxes, wall_particles
+from .geometry import BoxSolid, GaugeColumn, PrismSolid, Tank, baffle_polygons, gauge_column, baffle_solids_3d, build_tank, layer_depth, opening_height, fill_boxes, segment_distances, wall_particles
 from .geometry3d import clip_polygon, fill_boxes_3d, polygon_area
 from .kernels import KERNELS, Kernel
 from .frames import transform
@@ -143,6 +143,36 @@ def gauge_columns(case) -> list[GaugeColumn]:
             where = ", ".join(f"{v:g}" for v in plan)
             raise CaseError(f"probe.{index}.x: the gauge {probe.name!r} at ({where}) m {err}") from None
     return columns
+
+
+def wall_distance(case, point) -> float:
+    """Distance [m] from ``point`` (tank frame) to the nearest solid surface: the tank's walls,
+    a baffle's or an obstacle's faces."""
+    d = case.derived
+    point = np.asarray(point, float)
+    best = float(d.tank.distance_to_walls(point[None, :])[0])
+    if d.dim == 2:
+        for polygon in solid_shapes(case):
+            edges = np.ascontiguousarray(np.hstack([polygon, np.roll(polygon, -1, axis=0)]), float)
+            best = min(best, float(segment_distances(point[None, :], edges)[0]))
+    else:
+        best = min([best, *(float(solid.nearest_face(point)[0]) for _, solid in solids(case))])
+    return best
+
+
+def check_wall_probes(case) -> None:
+    """A wall pressure transducer must lie on a wall (within dx/10): one given mid-fluid or a
+    few millimetres off a chamfer would report a pressure one smoothing length further in, as
+    if on a wall.  A CaseError names the probe and its distance."""
+    tolerance = 0.1 * case.particles.dx
+    for index, probe in enumerate(case.probe):
+        if probe.type != "pressure":
+            continue
+        distance = wall_distance(case, probe.position)
+        if distance > tolerance:
+            raise CaseError(f"probe.{index}.position: the wall transducer {probe.name!r} is {1e3 * distance:.3g} mm "
+                            f"from the nearest wall (on a wall means within dx/10 = {1e3 * tolerance:.3g} mm); "
+                            'give a point on the wall, or type = "point_pressure" for the pressure in the liquid')
 
 
 def derive(case: config.Case) -> Parameters:
@@ -328,6 +358,7 @@ def check_geometry(case: Case) -> None:
             raise CaseError(f"baffle.{index}: the baffle reaches outside the tank")
         check_openings(case, index, baffle)
     gauge_columns(case)
+    check_wall_probes(case)
     check_time_and_motion(case)
 
 
@@ -423,6 +454,7 @@ def check_geometry_3d(case: Case, tank) -> None:
     if len(set(names)) != len(names):
         raise CaseError("probe: probe names must be unique")
     gauge_columns(case)
+    check_wall_probes(case)
 
 
 def check_time_and_motion(case: Case) -> None:

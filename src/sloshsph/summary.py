@@ -14,6 +14,7 @@ import numpy as np
 
 from . import __version__
 from .analytic import damping_ratio
+from .config import PRESSURE_PROBES
 from .probes import impacts
 from .simulation import motion_columns
 
@@ -80,7 +81,7 @@ def impact_events(case, probe_data: dict) -> dict[str, list[dict]]:
     return {probe.name: [ev for ev in impacts(probe_data["time"], probe_data[probe.name],
                                               case.derived.impact_threshold, case.output.impact_separation)
                          if ev["time"] >= start - 1e-12]
-            for probe in case.probe if probe.type == "pressure" and probe.name in probe_data}
+            for probe in case.probe if probe.type in PRESSURE_PROBES and probe.name in probe_data}
 
 
 def run_warnings(sim) -> list[str]:

@@ -71,7 +71,7 @@ import tomllib
 import numpy as np
 
 from .api import run as run_case
-from .config import load_case_dict, set_path
+from .config import PRESSURE_PROBES, load_case_dict, set_path
 from .errors import CaseError, RunFailed, StudyError
 from .io import atomic_write_text
 from .plots import plot_study
@@ -258,7 +258,7 @@ def expand_metrics(requested: Any, cases: list) -> list[str]:
     available = {"peak": set(), "impulse": set(), "max_elevation": set(), "max_rise": set(), "max_force": set()}
     for case in cases:
         for probe in case.probe:
-            if probe.type == "pressure":
+            if probe.type in PRESSURE_PROBES:
                 available["peak"].add(probe.name)
                 available["impulse"].add(probe.name)
             elif probe.type == "elevation":

@@ -52,7 +52,10 @@ def test_a_filtered_transducer_is_the_low_pass_of_the_pressure_and_changes_nothi
     for k in range(1, len(t)):
         offline[k] = offline[k - 1] - math.expm1(-(t[k] - t[k - 1]) / tau) * (raw[k] - offline[k - 1])
     peak = raw.max()
-    assert np.max(np.abs(online - offline)) < 0.02 * peak
+    # the filter holds each step's end pressure over the step; the rows are interpolated at
+    # 20 µs between steps: the two differ by about dt/(2τ) of one step's rise, 3.5 % of the peak
+    # at the impact (2 % while the rows were the steps themselves)
+    assert np.max(np.abs(online - offline)) < 0.04 * peak
     assert online.max() < 0.97 * peak  # the impact's spike is cut (measured 0.94 of the raw peak at 200 Hz)
 
 

@@ -214,7 +214,8 @@ PLATES = ['baffle=[{shape = "perforated", x = 0.2, height = 0.25, thickness = 0.
 
 
 @pytest.mark.parametrize("walls", [["sph.boundary='dynamic'"], ["sph.wall_pressure='zero'"]])
-@pytest.mark.parametrize("shape", [[], ["tank.shape='cylinder'", "tank.breadth=0.3", "probe=[]"]])
+# probe=[]: the case's gauge at (0.2, 0.1) would stand inside both plates (a case error)
+@pytest.mark.parametrize("shape", [["probe=[]"], ["tank.shape='cylinder'", "tank.breadth=0.3", "probe=[]"]])
 def test_3d_plate_baffles_are_wall_particles_in_their_boxes_with_fluid_in_the_openings(walls, shape):
     """A transverse perforated plate (two 0.05 m slots in 0.25 m) and a roof-mounted
     longitudinal plate crossing it, in the box and in a cylinder: every plate particle lies in
