@@ -131,6 +131,10 @@ class FillBlock(_Section):
     volume: Union[float, None] = Field(None, gt=0, description="a layer holding this volume [m³; 2D: m² per metre "
                                        "of depth], its depth found from the tank's shape (replaced by that depth "
                                        "when the case is resolved)")
+    fraction: Union[Annotated[float, Field(gt=0, le=1)], None] = Field(
+        None, description='a layer filled to this fraction of the tank\'s height [-], 0.3 or "30%": depth = '
+        "fraction × the height from the tank's lowest to its highest point (the inner height; a cylinder's "
+        "diameter) (replaced by that depth when the case is resolved)")
     wave_amplitude: float = Field(0.0, description="depth layer: surface starts as depth + a·cos(nπx/L) [m]")
     wave_mode: int = Field(1, ge=0, description="depth layer: sloshing mode n of the initial surface [-] (3D: "
                            "the mode number m along x)")
@@ -141,16 +145,34 @@ class FillBlock(_Section):
         'pressure); "velocity": the surface starts flat with the linear mode\'s velocity field, '
         "which reaches the amplitude a a quarter period later (a clean single-mode start)")
 
+    @field_validator("fraction", mode="before")
+    @classmethod
+    def _percent(cls, value):
+        """ "30%" (or "30 %") as 0.3; a number as it is."""
+        if isinstance(value, str):
+            text = value.strip()
+            try:
+                value = float(text[:-1]) / 100.0 if text.endswith("%") else float(text)
+            except ValueError:
+                raise ValueError('must be a fraction of the height (0.3) or a percentage ("30%")') from None
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and value > 1:
+            raise ValueError(f'{value:g} is more than the whole height: at most 1 (or "100%")')
+        return value
+
     @model_validator(mode="after")
     def _one_form(self):
+        given = [name for name in ("depth", "volume", "fraction") if getattr(self, name) is not None]
+        if len(given) > 1 or (given and given[0] != "depth" and any(
+                getattr(self, name) is not None for name in ("x", "y", "z"))):
+            raise ValueError("give one of depth, volume, fraction or x/y, not two of them")
         if self.volume is not None:
-            if self.depth is not None or self.x is not None or self.y is not None or self.z is not None:
-                raise ValueError("give either volume, depth or x/y, not two of them")
             if self.wave_amplitude:
                 raise ValueError("wave_amplitude needs a depth layer (give depth, not volume)")
             return self
+        if self.fraction is not None:  # a depth once resolved (setup.resolve_case), checked as one then
+            return self
         if self.depth is None and (self.x is None or self.y is None):
-            raise ValueError("give either depth, volume or both x = [x0, x1] and y = [y0, y1]")
+            raise ValueError("give either depth, volume, fraction or both x = [x0, x1] and y = [y0, y1]")
         if self.depth is not None and (self.x is not None or self.y is not None or self.z is not None):
             raise ValueError("give either depth or x/y, not both")
         if self.wave_amplitude and self.depth is None:

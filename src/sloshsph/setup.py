@@ -209,7 +209,7 @@ def resolve_case(source: str | Path | dict, overrides: list | None = None, dx: f
     ``--set`` takes them, or (key, value) pairs — validated against the schema, the geometry
     and the time step; every problem is a :class:`~sloshsph.errors.CaseError` naming the key."""
     case = config.validate_case(source, overrides, dx=dx, end_time=end_time, model=Case)
-    if any(block.volume is not None for block in case.fill):
+    if any(block.volume is not None or block.fraction is not None for block in case.fill):
         case = _volumes_as_depths(case)
     check_geometry(case)
     return case
@@ -217,7 +217,9 @@ def resolve_case(source: str | Path | dict, overrides: list | None = None, dx: f
 
 def _volumes_as_depths(case: Case) -> Case:
     """The case with each ``[[fill]] volume`` replaced by the depth of the layer that holds it
-    (:func:`sloshsph.geometry.layer_depth`), so that everything downstream sees a depth layer."""
+    (:func:`sloshsph.geometry.layer_depth`), and each ``fraction`` by that fraction of the
+    tank's height (its lowest to its highest point), so that everything downstream sees a
+    depth layer."""
     try:
         tank = build_tank(case.tank, case.case.source_dir)
     except GeometryError as err:
@@ -230,6 +232,9 @@ def _volumes_as_depths(case: Case) -> Case:
             except GeometryError as err:
                 raise CaseError(f"fill.{index}.{err}") from None
             del data["fill"][index]["volume"]
+        elif block.fraction is not None:
+            data["fill"][index]["depth"] = block.fraction * float(tank.upper[-1] - tank.lower[-1])
+            del data["fill"][index]["fraction"]
     return config.validate_case(data, model=Case)
 
 
@@ -276,6 +281,7 @@ def check_geometry(case: Case) -> None:
         if case.fill[index].depth is not None:
             corners = np.array([[0.5 * (x0 + x1), y1]])  # a layer: its surface must be in the tank
         if not np.all(tank.contains(corners, margin=-eps * max(ux - lx, 1.0))):
+            _too_deep(case.fill[index], index, y1 - ly, uy - ly)
             raise CaseError(f"fill.{index}: block x=[{x0}, {x1}] y=[{y0}, {y1}] lies outside the "
                             f"tank ({lx:g}..{ux:g}, {ly:g}..{uy:g} m)")
         if (x1 - x0) < dx or (y1 - y0) < dx:
@@ -301,6 +307,20 @@ def check_geometry(case: Case) -> None:
             raise CaseError(f"baffle.{index}: the baffle reaches outside the tank")
         check_openings(case, index, baffle)
     check_time_and_motion(case)
+
+
+def _too_deep(block, index: int, top: float, height: float) -> None:
+    """A depth layer whose surface is above the tank (``top`` and ``height`` above its lowest
+    point [m]) as the depth it is: a :class:`~sloshsph.errors.CaseError` naming
+    ``fill.<index>.depth`` (or the initial wave's amplitude that lifts its crest there); nothing
+    for a block given by its corners, or one that fits."""
+    if block.depth is None:
+        return
+    if block.depth > height:
+        raise CaseError(f"fill.{index}.depth: {block.depth:g} m is deeper than the tank ({height:g} m high)")
+    if top > height:
+        raise CaseError(f"fill.{index}.wave_amplitude: the initial wave's crest, {block.depth:g} + "
+                        f"{abs(block.wave_amplitude):g} m, is higher than the tank ({height:g} m high)")
 
 
 def check_openings(case: Case, index: int, baffle) -> None:
@@ -372,6 +392,7 @@ def check_geometry_3d(case: Case, tank) -> None:
         lo, hi = np.array(box[0::2]), np.array(box[1::2])
         name = "depth" if case.fill[index].depth is not None else "z"
         if tank.roof and hi[2] > size[2] + eps:
+            _too_deep(case.fill[index], index, hi[2] - lo[2], size[2])
             raise CaseError(f"fill.{index}.{name}: the fluid reaches z = {hi[2]:g} m, above the roof ({size[2]:g} m)")
         if np.any(lo < -eps) or np.any(hi[:2] > size[:2] + eps):
             raise CaseError(f"fill.{index}: block x=[{lo[0]:g}, {hi[0]:g}] y=[{lo[1]:g}, {hi[1]:g}] z=[{lo[2]:g}, "

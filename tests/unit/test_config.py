@@ -93,3 +93,29 @@ def test_cases_lists_descriptions():
     assert result.returncode == 0
     for name in EXPECTED_CASES:
         assert name in result.stdout
+
+
+def test_fill_fraction_of_the_height():
+    """Issue 38: ``[[fill]] fraction`` as 0.3 or "30%" of the tank's inner height, resolved to a
+    depth (2D and 3D, a cylinder by its diameter); more than the whole, or two forms, refused."""
+    for given in (0.3, "30%", "30 %"):
+        case = resolve_case("hydrostatic", [("fill", [{"fraction": given}])])
+        assert case.fill[0].depth == pytest.approx(0.3 * case.tank.height) and case.fill[0].fraction is None
+    tanker = resolve_case("road-tanker", [("fill", [{"fraction": "50%"}])])
+    assert tanker.fill[0].depth == pytest.approx(0.5 * tanker.tank.height)
+    for bad, words in (("130%", "more than the whole height"), ("lots", 'percentage ("30%")'),
+                       (0.0, "greater than 0")):
+        with pytest.raises(CaseError, match=r"^fill\.0\.fraction: ") as err:
+            resolve_case("hydrostatic", [("fill", [{"fraction": bad}])])
+        assert words in str(err.value)
+    with pytest.raises(CaseError, match="give one of depth, volume, fraction"):
+        resolve_case("hydrostatic", [("fill", [{"fraction": 0.3, "depth": 0.1}])])
+
+
+def test_a_fill_too_deep_is_told_as_a_depth():
+    """A layer deeper than the tank names its depth and the tank's height, not a block's corners."""
+    with pytest.raises(CaseError, match=r"^fill\.0\.depth: 0\.5 m is deeper than the tank \(0\.3 m high\)$"):
+        resolve_case("hydrostatic", ["fill.0.depth=0.5"])
+    with pytest.raises(CaseError, match=r"^fill\.0\.depth: 5 m is deeper than the tank \(0\.3 m high\)$"):
+        resolve_case("hydrostatic-3d", ["fill.0.depth=5.0"])
+
