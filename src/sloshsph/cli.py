@@ -19,7 +19,7 @@ from rich.table import Table
 
 from .config import PROBE_UNITS, builtin_case_names, case_to_toml, load_case_dict
 from . import __version__
-from .config import commented_toml
+from .config import commented_toml, did_you_mean
 from .errors import CaseError, CheckpointError, CompareError, OutputError, RunFailed, StudyError
 from .setup import resolve_case
 
@@ -215,7 +215,8 @@ def validate_command(cases: Optional[List[str]] = typer.Argument(None, help="val
     chosen = cases or validation.names()
     unknown = [c for c in chosen if c not in validation.names()]
     if unknown:
-        _fail(f"validate: unknown case {unknown[0]!r} (known: {', '.join(validation.names())})")
+        _fail(f"validate: unknown case {unknown[0]!r}{did_you_mean(unknown[0], validation.names())} "
+              "(sloshsph validate --list lists them)")
     _use_threads(threads)
     (output / "figures").mkdir(parents=True, exist_ok=True)
     failed = []

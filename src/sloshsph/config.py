@@ -14,6 +14,7 @@ aliases rather than rename.
 from __future__ import annotations
 
 import copy
+import difflib
 import re
 import tomllib
 from importlib import resources
@@ -530,8 +531,8 @@ def load_case_dict(source: str | Path) -> dict:
         folder = resources.files("sloshsph") / "cases"
         candidate = folder / f"{source}.toml"
         if not candidate.is_file():
-            names = ", ".join(builtin_case_names())
-            raise CaseError(f"case: {origin!r} is neither a TOML file nor a built-in case ({names})")
+            raise CaseError(f"case: {origin!r} is neither a TOML file nor a built-in case"
+                            f"{did_you_mean(str(source), builtin_case_names())} (sloshsph cases lists them)")
         text = candidate.read_text(encoding="utf-8")
     try:
         data = tomllib.loads(text)
@@ -540,6 +541,42 @@ def load_case_dict(source: str | Path) -> dict:
     if path.is_file() and isinstance(data.get("case", {}), dict):
         data.setdefault("case", {}).setdefault("source_dir", str(path.resolve().parent))
     return data
+
+
+def did_you_mean(word: str, known) -> str:
+    """"; did you mean 'x'?" for the names of ``known`` closest to a mistyped ``word``
+    (difflib), or "" when none is close: a hint instead of a list of every name."""
+    close = difflib.get_close_matches(word, list(known), n=3, cutoff=0.6)
+    if not close:
+        return ""
+    return f"; did you mean {' or '.join(repr(c) for c in close)}?"
+
+
+def _fields_at(loc) -> list[str]:
+    """The keys of the table at a pydantic error location (``("sph", "bogus")``: those of
+    [sph]), walking :class:`Case`'s fields; [] where the path leaves the schema."""
+    model = Case
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(str(part)) if isinstance(model, type) else None
+        if field is None:
+            return []
+        model = _section_in(field.annotation)
+        if model is None:
+            return []
+    return [name for name in model.model_fields if name != "source_dir"]
+
+
+def _section_in(annotation):
+    """The Section class an annotation holds (itself, in a list or a Union), else None."""
+    if isinstance(annotation, type) and issubclass(annotation, Section):
+        return annotation
+    for arg in getattr(annotation, "__args__", ()):
+        found = _section_in(arg)
+        if found is not None:
+            return found
+    return None
 
 
 def parse_override(text: str) -> tuple[str, Any]:
@@ -636,7 +673,9 @@ def _format_validation_error(err: ValidationError) -> str:
     for e in same:
         message = e["msg"]
         if e["type"] == "extra_forbidden":
-            message = "unknown key"
+            known = _fields_at(e["loc"][:-1])
+            hint = did_you_mean(str(e["loc"][-1]), known)
+            message = "unknown key" + (f" ({hint[2:]})" if hint else f" (known: {', '.join(known)})" if known else "")
         elif message.startswith("Value error, "):
             message = message[len("Value error, "):]
         if message not in messages:

@@ -119,3 +119,34 @@ def test_a_fill_too_deep_is_told_as_a_depth():
     with pytest.raises(CaseError, match=r"^fill\.0\.depth: 5 m is deeper than the tank \(0\.3 m high\)$"):
         resolve_case("hydrostatic-3d", ["fill.0.depth=5.0"])
 
+
+@pytest.mark.parametrize("override,hint", [
+    ("sph.kernal=cubic_spline", "sph.kernal: unknown key (did you mean 'kernel'?)"),
+    ("fill.0.dept=0.1", "fill.0.dept: unknown key (did you mean 'depth'?)"),
+    ("tank.widht=1.0", "tank.widht: unknown key (did you mean 'width'?)"),
+    ("sph.zzz=1", "sph.zzz: unknown key (known: kernel, h_factor,"),
+])
+def test_an_unknown_key_suggests_the_closest(override, hint):
+    with pytest.raises(CaseError) as err:
+        resolve_case("hydrostatic", [override])
+    assert str(err.value).startswith(hint)
+
+
+def test_an_unknown_case_name_suggests_the_closest():
+    with pytest.raises(CaseError) as err:
+        resolve_case("kishev")
+    message = str(err.value)
+    assert "did you mean 'kishev-2006'" in message and "sloshsph cases" in message
+    assert "dam-break-lobovsky" not in message  # not every case listed
+    with pytest.raises(CaseError) as err:
+        resolve_case("zzzz")
+    assert "did you mean" not in str(err.value)
+
+
+def test_the_command_line_suggests_a_case_and_a_key():
+    result = cli("show-config", "kishev-2006-bafle-0.1")
+    assert result.returncode == 2 and "did you mean 'kishev-2006-baffle-0.1'" in result.stderr
+    result = cli("show-config", "hydrostatic", "--set", "fill.0.dpth=0.1")
+    assert result.returncode == 2 and "fill.0.dpth: unknown key (did you mean 'depth'?)" in result.stderr
+    result = cli("validate", "spheric-1O")
+    assert result.returncode == 2 and "did you mean 'spheric-10'" in result.stderr
