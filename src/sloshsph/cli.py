@@ -170,30 +170,39 @@ def _resumed_case(folder: Path, case, set_, dx, end_time, output):
 
 @app.command("compare")
 def compare_command(folders: List[Path] = typer.Argument(..., help="output folders; the first is the reference"),
-                    probe: str = typer.Option(..., "--probe", "-p", help="pressure probe name"),
+                    probe: Optional[List[str]] = typer.Option(
+                        None, "--probe", "-p", help="probe to compare, by name: a pressure probe, an elevation gauge or "
+                                                    "a front (repeatable; default: every probe the runs share, a "
+                                                    "table and a figure panel each)"),
                     output: Path = typer.Option(Path("comparison.png"), "-o", "--output", help="figure path (.png); a .json beside it"),
                     start: Optional[float] = typer.Option(None, "--from", help="peak window start [s]"),
                     end: Optional[float] = typer.Option(None, "--to", help="peak window end [s]")) -> None:
-    """Plot one probe from several runs together and report each run's peak reduction."""
-    from .compare import compare
+    """Plot probes from several runs together and report each run's peak and its change
+    against the first run (one table and figure panel per probe)."""
+    from .compare import compare, signed_percent
 
     window = None if start is None and end is None else (start or 0.0, end if end is not None else float("inf"))
+    asked = probe[0] if probe and len(probe) == 1 else (probe or None)
     try:
-        result = compare(folders, probe, output, window)
+        result = compare(folders, asked, output, window)
     except CompareError as err:
         _fail(str(err))
     numbers = json.loads(output.with_suffix(".json").read_text())
-    unit = numbers.get("unit", "")
-    digits = 0 if unit == "Pa" else 4
-    table = Table(show_header=True, header_style="bold")
-    for col in ("case", escape(f"peak {probe} [{unit}]"), "at [s]", "reduction"):
-        table.add_column(col)
-    for k, (name, info) in enumerate(result.items()):
-        table.add_row(escape(name), f"{info['peak']:.{digits}f}", f"{info['peak_time']:.3f}",
-                      "reference" if k == 0 else f"{info['reduction_percent']:.1f} %")
-    out_console.print(table)
+    tables = {asked: (numbers, result)} if isinstance(asked, str) else \
+        {name: (numbers["probes"][name], result[name]) for name in result}
+    for name, (info, runs) in tables.items():
+        unit = info.get("unit", "")
+        digits = 0 if unit == "Pa" else 4
+        table = Table(show_header=True, header_style="bold")
+        for col in ("case", f"peak {name} [{unit}]", "at [s]", "change"):
+            table.add_column(escape(col))  # escaped: rich would read "[s]" as its strike-through tag
+        for k, (run, peak) in enumerate(runs.items()):
+            table.add_row(escape(run), f"{peak['peak']:.{digits}f}", f"{peak['peak_time']:.3f}",
+                          "reference" if k == 0 else signed_percent(peak["change_percent"]))
+        out_console.print(table)
     low, high = numbers["window"]
-    out_console.print(f"peaks over t = {low:.4g} … {'end' if high is None else f'{high:.4g}'} s", highlight=False)
+    span = f"from t = {low:.4g} s to the end" if high is None else f"over t = {low:.4g} … {high:.4g} s"
+    out_console.print(f"peaks {span}; change = peak / the reference's peak − 1", highlight=False)
     out_console.print(f"figure: {output}  numbers: {output.with_suffix('.json')}")
 
 

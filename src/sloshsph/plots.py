@@ -220,7 +220,39 @@ def plot_comparison(path: Path, runs: list, probe: str, peaks: dict, quantity: s
                     window: tuple[float, float] | None = None, baffles_differ: bool = False) -> None:
     """One probe's history for several runs on the same axes, the peaks (▼, over ``window``,
     whose outside is shaded) and their changes against the first run in the legend."""
-    fig, ax = plt.subplots(figsize=(9, 4.2), constrained_layout=True)
+    plot_comparison_panels(path, [(runs, probe, peaks, quantity, unit)], window, baffles_differ)
+
+
+def plot_comparison_panels(path: Path, panels: list, window: tuple[float, float] | None = None,
+                           baffles_differ: bool = False) -> None:
+    """:func:`plot_comparison` for several probes: one panel per (runs, probe, peaks,
+    quantity, unit), stacked over a shared time axis in one figure (``sloshsph compare``
+    without ``--probe``: every probe the runs share)."""
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 4.2 if len(panels) == 1 else 1.2 + 3.0 * len(panels)),
+                             constrained_layout=True, sharex=True, squeeze=False)
+    for ax, (runs, probe, peaks, quantity, unit) in zip(axes[:, 0], panels):
+        _comparison_panel(ax, runs, probe, peaks, quantity, unit, window)
+        if len(panels) > 1:
+            ax.set_title(f"{quantity} at {probe}", fontsize=10)
+    axes[-1, 0].set_xlabel("time [s]")
+    nruns = len(panels[0][0])
+    if len(panels) == 1:
+        title = f"{panels[0][3]} at {panels[0][1]}, {nruns} runs"
+    else:
+        title = f"{len(panels)} probes, {nruns} runs"
+    if baffles_differ:
+        title += ": effect of the baffle"
+    if len(panels) == 1:
+        axes[0, 0].set_title(title, fontsize=11)
+    else:
+        fig.suptitle(title, fontsize=11)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def _comparison_panel(ax, runs: list, probe: str, peaks: dict, quantity: str, unit: str, window) -> None:
+    """One probe's panel of a comparison: each run's history, its peak (▼) and its change
+    against the first run in the legend, the outside of the peak window shaded."""
     top = []
     digits = 0 if unit == "Pa" else 3
     for k, (name, data) in enumerate(runs):
@@ -241,16 +273,9 @@ def plot_comparison(path: Path, runs: list, probe: str, peaks: dict, quantity: s
         if end < t1:
             ax.axvspan(end, t1, color="0.5", alpha=0.12, lw=0)
         ax.set_xlim(t0, t1)
-    ax.set_xlabel("time [s]")
     ax.set_ylabel(f"{quantity} at {probe} [{unit}]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    title = f"{quantity} at {probe}, {len(runs)} runs"
-    if baffles_differ:
-        title += ": effect of the baffle"
-    ax.set_title(title, fontsize=11)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,5 +1,5 @@
 """The rest of what a new user met: loads that start after the acoustic start-up, a run
-extended from its last checkpoint, compare's units, the study's labels, the command line's
+extended from its last checkpoint, compare's units and its signed changes, the study's labels, the command line's
 help, version and commented configuration, and the report's units and phone width."""
 
 import json
@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 
 import sloshsph as ss
 from sloshsph.cli import app
+from sloshsph.compare import signed_percent
 
 
 def cli(*args, timeout=600):
@@ -79,6 +80,34 @@ def test_compare_names_the_quantity_and_unit_and_draws_the_window(tmp_path):
     for info in data["runs"].values():
         assert 0.05 < info["peak"] < 0.2 and 0.1 <= info["peak_time"] <= 0.25  # an elevation in metres
     assert "[m]" in result.output and "Pa" not in result.output
+    # issue 38: the lower peak is a signed change, not a positive "reduction"; "at" has its unit
+    first, second = data["runs"].values()
+    assert second["change_percent"] == pytest.approx(100 * (second["peak"] / first["peak"] - 1))
+    assert second["reduction_percent"] == pytest.approx(-second["change_percent"])  # the old key kept
+    assert "at [s]" in result.output and "change" in result.output and "reduction" not in result.output
+    assert signed_percent(second["change_percent"]) in result.output
+
+
+def test_compare_without_probe_takes_every_shared_probe(tmp_path):
+    """``--probe`` left out: every probe the runs share, a table each, one JSON entry each."""
+    case = ss.load_case("kishev-2006", dx=0.02, end_time=0.1, set={"output.snapshots": False, "output.plots": False})
+    ss.run(case, tmp_path / "r", progress=False)
+    result = CliRunner().invoke(app, ["compare", str(tmp_path / "r"), str(tmp_path / "r"), "-o",
+                                      str(tmp_path / "cmp.png")])
+    assert result.exit_code == 0, result.output
+    data = json.loads((tmp_path / "cmp.json").read_text())
+    assert list(data["probes"]) == ["left_100mm", "left_20mm", "eta_left"]
+    assert data["probes"]["eta_left"]["unit"] == "m" and data["probes"]["left_20mm"]["unit"] == "Pa"
+    assert all(r["change_percent"] == 0.0 for p in data["probes"].values() for r in p["runs"].values())
+    assert result.output.count("at [s]") == 3 and "±0.0 %" in result.output
+    assert (tmp_path / "cmp.png").stat().st_size > 0
+    help_text = CliRunner().invoke(app, ["compare", "--help"]).output
+    assert "elevation gauge" in help_text and "front" in help_text
+
+
+def test_signed_percent():
+    assert signed_percent(-30.7) == "−30.7 %" and signed_percent(5.24) == "+5.2 %"
+    assert signed_percent(-0.01) == signed_percent(0.0) == "±0.0 %"
 
 
 def test_study_labels_name_the_varied_values():
