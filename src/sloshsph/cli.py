@@ -81,14 +81,17 @@ def cases_command() -> None:
 def show_config(case: str = typer.Argument(..., help="built-in case name or TOML file"),
                 set_: Optional[List[str]] = typer.Option(None, "--set", help=SET_HELP),
                 dx: Optional[float] = typer.Option(None, "--dx", help="particle spacing [m]"),
-                end_time: Optional[float] = typer.Option(None, "--end-time", help="end time [s]")) -> None:
+                end_time: Optional[float] = typer.Option(None, "--end-time", help="end time [s]"),
+                all_: bool = typer.Option(False, "--all", help="every key, also those that do not apply to the "
+                                                               "case (other tank shapes, motions, 2D or 3D)")) -> None:
     """Print the fully resolved case (defaults < file < overrides) as TOML, each key with its
-    unit and meaning as a comment; the output runs as a case file."""
+    unit and meaning as a comment; the output runs as a case file.  Keys that do not apply to
+    the case's dimension and shapes are left out unless --all."""
     try:
         resolved = resolve_case(case, set_ or [], dx=dx, end_time=end_time)
     except CaseError as err:
         _fail(str(err))
-    sys.stdout.write(commented_toml(resolved))
+    sys.stdout.write(commented_toml(resolved, all_keys=all_))
 
 
 @app.command("run")

@@ -694,26 +694,106 @@ def case_to_toml(case: Case) -> str:
     return tomli_w.dumps(drop_none(case.model_dump()))
 
 
-def commented_toml(case: Case) -> str:
+def commented_toml(case: Case, all_keys: bool = True, source_dir: bool = False) -> str:
     """The resolved case as TOML with each key's unit and meaning as a comment above it (the
-    field descriptions of this schema), without the internal ``case.source_dir``; it reads
-    back as the same case."""
+    field descriptions of this schema), without the internal ``case.source_dir`` (unless
+    ``source_dir``); it reads back as the same case.  ``all_keys=False``: keys that do not
+    apply to the case's dimension and shapes (:func:`_applies`) and hold their default are
+    left out (``sloshsph show-config``; ``--all`` keeps them)."""
     lines = ["# The resolved case (defaults < case file < overrides); each key's unit and meaning above it.",
              "# Run it as it is: sloshsph run this.toml"]
-    _commented_table(lines, case, "", None)
+    hidden: list[str] = []
+    context = None if all_keys else {"dim": _dimension(case), "boundary": case.sph.boundary, "hidden": hidden}
+    _commented_table(lines, case, "", None, context, source_dir)
+    if hidden:
+        shape = case.tank.shape
+        lines += ["", f"# {len(hidden)} keys and tables that do not apply to this {_dimension(case)}D {shape!r} "
+                  "case (its tank shape, motion, probe types, wall treatment) are left out, at their defaults; "
+                  "sloshsph show-config --all lists every key"]
     return "\n".join(lines) + "\n"
 
 
-def _commented_table(lines: list[str], model, path: str, header: str | None) -> None:
+THREE_D_SHAPES = ("box", "prismatic", "cylinder", "mesh")
+
+
+def _dimension(case) -> int:
+    """2 or 3: the case's derived dimension, else from its tank's shape."""
+    try:
+        return int(case.derived.dim)
+    except Exception:  # a bare config.Case, or one whose tank cannot be built
+        return 3 if case.tank.shape in THREE_D_SHAPES else 2
+
+
+# the field that selects a table's variant, and its names, per section class (besides a
+# Literal "type" field's own choices); and the aliases among those names
+_SELECTORS = {"TankSection": ("shape", TANK_SHAPES), "Baffle": ("shape", BAFFLE_SHAPES),
+              "MotionSection": ("type", MOTIONS)}
+_ALIASES = {"composite": "piecewise"}
+_QUALIFIER = re.compile(r"^([\w\s,/()\"-]{1,40}):\s")
+
+
+def _applies(model, field, context: dict) -> bool:
+    """Whether a key (``field`` of the table ``model``) applies to the case, read off its
+    description's qualifiers: "3D: …", "box (3D): …", "sinusoid/roll: …", "depth layer: …"
+    (each "; "-part may have one).  A qualifier naming variants of the table's selector
+    (tank.shape, motion.type, probe.type, baffle.shape) applies where the selector is one of
+    them; "2D"/"3D" where the case has that dimension; anything else always applies."""
+    names, dims = set(), set()
+    for k, part in enumerate((field.description or "").split("; ")):
+        match = _QUALIFIER.match(part)
+        if match is None:
+            continue
+        for word in re.split(r"[,/]", match.group(1).replace("(", " ").replace(")", " ")):
+            word = word.strip().strip('"')
+            for dim in ("2D", "3D"):
+                if word == dim or word.startswith(dim + " ") or word.endswith(" " + dim):
+                    if k == 0:  # a later "2D: unused" is a remark, not where the key applies
+                        dims.add(int(dim[0]))
+                    word = word.replace(dim, "").strip()
+            if word:
+                names.add(word)
+    if dims and context["dim"] not in dims:
+        return False
+    kind = type(model).__name__
+    if kind == "FillBlock" and "depth layer" in names:
+        return model.depth is not None
+    selector, choices = _SELECTORS.get(kind, ("type", None))
+    if choices is None:
+        annotation = type(model).model_fields.get(selector)
+        choices = getattr(annotation.annotation, "__args__", ()) if annotation is not None else ()
+    known = {n for n in names if n in choices}
+    if known:
+        value = getattr(model, selector)
+        return _ALIASES.get(value, value) in known
+    return True
+
+
+def _at_default(field, value) -> bool:
+    """Whether ``value`` is the field's default (a table: all of its keys)."""
+    try:
+        default = field.get_default(call_default_factory=True)
+    except Exception:  # a required field
+        return False
+    dump = (lambda v: v.model_dump() if isinstance(v, Section) else v)
+    return dump(value) == dump(default)
+
+
+def _commented_table(lines: list[str], model, path: str, header: str | None, context: dict | None = None,
+                     source_dir: bool = False) -> None:
     """``model``'s keys under ``header`` (None: the top level), then its tables and arrays of
-    tables."""
+    tables; with ``context`` (:func:`commented_toml`), those that do not apply left out."""
     if header is not None:
         lines += ["", header]
     nested = []
     for name, field in type(model).model_fields.items():
-        if (path, name) == ("case", "source_dir"):
+        if (path, name) == ("case", "source_dir") and not (source_dir and model.source_dir):
             continue
         value = getattr(model, name)
+        if context is not None and _at_default(field, value) and (
+                not _applies(model, field, context)
+                or (path == "sph" and name in BOUNDARIES and name != context["boundary"])):
+            context["hidden"].append(f"{path}.{name}" if path else name)
+            continue
         if isinstance(value, Section):
             nested.append((name, [value], False))
         elif isinstance(value, list) and value and all(isinstance(v, Section) for v in value):
@@ -727,7 +807,7 @@ def _commented_table(lines: list[str], model, path: str, header: str | None) -> 
     for name, values, array in nested:
         sub = f"{path}.{name}" if path else name
         for value in values:
-            _commented_table(lines, value, sub, f"[[{sub}]]" if array else f"[{sub}]")
+            _commented_table(lines, value, sub, f"[[{sub}]]" if array else f"[{sub}]", context)
 
 
 def _inline(value) -> str:

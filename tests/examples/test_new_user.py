@@ -168,6 +168,26 @@ def test_show_config_comments_every_key_and_reads_back():
     assert again.model_dump(exclude={"case": {"source_dir"}}) == case.model_dump(exclude={"case": {"source_dir"}})
 
 
+def test_show_config_lists_the_keys_that_apply_and_all_with_all():
+    """Issue 38: a 2D rectangle's configuration without the chamfers, polygon vertices,
+    cylinder heads, 3D-only keys and the other wall treatments' tables; --all lists them;
+    both read back as the case."""
+    case = ss.load_case("kishev-2006")
+    short, full = cli("show-config", "kishev-2006").stdout, cli("show-config", "kishev-2006", "--all").stdout
+    for key in ("chamfer_bottom = ", "vertices = ", "head_depth = ", "wave_mode_y = ", "[sph.lennard_jones]",
+                "pivot = ", "hold_last = "):
+        assert key not in short and key in full, key
+    assert "wave_amplitude = " in short and "period = 1.3" in short and "[sph.coulomb]" in short
+    assert "show-config --all lists every key" in short and "show-config --all" not in full
+    for text in (short, full):
+        again = ss.load_case(tomllib.loads(text))
+        assert again.model_dump(exclude={"case": {"source_dir"}}) == case.model_dump(exclude={"case": {"source_dir"}})
+    tanker = cli("show-config", "road-tanker").stdout  # a 3D cylinder: its heads, not the chamfers
+    assert "head_depth = " in tanker and "chamfer_top = " not in tanker and "wave_mode_y = " in tanker
+    # a key set away from its default is shown even where it does not apply
+    assert "chamfer_top = [0.01, 0.01]" in cli("show-config", "kishev-2006", "--set", "tank.chamfer_top=[0.01, 0.01]").stdout
+
+
 def test_an_invalid_choice_names_the_value_once():
     result = cli("show-config", "hydrostatic", "--set", "sph.kernel=cubic")
     assert result.returncode == 2 and result.stderr.count("(got 'cubic')") == 1, result.stderr
