@@ -76,6 +76,26 @@ def cache_folder() -> str:
     return numba.config.CACHE_DIR or "next to the sources"
 
 
+# a kernel every run of a dimension compiles (placing the walls with the tank's motion), by
+# the name Numba's cache files carry ("frames.place_rigid-167.py311.nbi"): seen in the caches
+# a 2D and a 3D hydrostatic run filled
+_MARKERS = {2: "frames.place_rigid-*.nbi", 3: "frames.place_rigid_3d-*.nbi"}
+
+
+def kernels_cached(dim: int | None = None) -> bool:
+    """Whether Numba's cache holds this package's compiled kernels (``*.nbi`` index files in
+    :func:`cache_folder`, or, without one, in the package's ``__pycache__`` folders), for a
+    ``dim``-D case where given: where not, a run compiles them first.  By file, not by
+    signature: a cache filled by a case with other options (another wall treatment) counts as
+    holding them, though such a run compiles a few kernels more."""
+    import numba
+
+    here = Path(__file__).resolve().parent
+    folders = [Path(numba.config.CACHE_DIR)] if numba.config.CACHE_DIR else list(here.rglob("__pycache__"))
+    pattern = _MARKERS.get(dim, "*.nbi")
+    return any(folder.is_dir() and any(folder.rglob(pattern)) for folder in folders)
+
+
 def compile_in_child(case_toml: str) -> str | None:
     """Compile the time loop's kernels for the case ``case_toml`` (its resolved TOML) into
     Numba's cache in a child process; None when done, else why not (one line)."""

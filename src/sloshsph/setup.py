@@ -19,7 +19,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import config
+from . import config, kernel_cache
 from .boundaries import BOUNDARIES, WallPlacement, WallScales, WallTreatment
 from .errors import CaseError, GeometryError
 from .geometry import BoxSolid, PrismSolid, Tank, baffle_polygons, baffle_solids_3d, build_tank, layer_depth, opening_height, fill_boxes, wall_particles
@@ -517,6 +517,11 @@ BYTES_PER_PARTICLE_3D_CELLS = 300
 BASE_MEMORY = 160 * 2 ** 20
 BYTES_PER_PARTICLE = 200
 BYTES_PER_CELL = 4
+# compiling the kernels into an empty cache [s]: 2D, sloshsph run benchmark-dam-break took 22.3 s
+# in all on the project's 2-core machine (README, "First run"); 3D, 1.2× that: hydrostatic-3d's
+# compile/load against hydrostatic's, 125 against 106 s, measured on 2026-12-25 on a 2-core
+# machine busy with other work (an empty NUMBA_CACHE_DIR each)
+COMPILE_SECONDS = {2: 22.0, 3: 27.0}
 
 
 def pair_list_skin(case: Case) -> float:
@@ -537,7 +542,9 @@ class Estimate:
     """What a run will take, estimated before its particles are built.
 
     fluid, walls : particle counts;  cells : of the neighbour grid;  memory : peak bytes;
-    steps : time steps to the end time;  seconds : wall time at ``RATE_PER_THREAD``·threads."""
+    steps : time steps to the end time;  seconds : wall time at ``RATE_PER_THREAD``·threads;
+    compile_seconds : compiling the kernels first where Numba's cache does not hold them
+    (``COMPILE_SECONDS``), else 0."""
 
     fluid: int
     walls: int
@@ -545,6 +552,7 @@ class Estimate:
     memory: float
     steps: int
     seconds: float
+    compile_seconds: float = 0.0
 
     @property
     def particles(self) -> int:
@@ -554,7 +562,9 @@ class Estimate:
         """One line for the terminal."""
         return (f"~{_count(self.particles)} particles ({_count(self.fluid)} fluid + {_count(self.walls)} wall), "
                 f"~{_bytes(self.memory)} of memory, ~{_count(self.steps)} steps, ~{_duration(self.seconds)} on "
-                f"{threads} thread{'s' if threads != 1 else ''}")
+                f"{threads} thread{'s' if threads != 1 else ''}"
+                + (f" + ~{_duration(self.compile_seconds)} compiling the kernels first (not in Numba's cache yet)"
+                   if self.compile_seconds else ""))
 
 
 def _count(n: int) -> str:
@@ -632,8 +642,9 @@ def estimate(case: Case, threads: int) -> Estimate:
     steps = case.time.end / dt
     memory = BASE_MEMORY + per_particle * n + BYTES_PER_CELL * cells
     seconds = n * steps / (rate * max(1, threads))
+    compiling = 0.0 if kernel_cache.kernels_cached(d.dim) else COMPILE_SECONDS[d.dim]
     return Estimate(int(round(fluid)), int(round(walls)), int(cells), float(memory), int(math.ceil(steps)),
-                    float(seconds))
+                    float(seconds), compiling)
 
 
 def _perimeter(polygon: np.ndarray) -> float:

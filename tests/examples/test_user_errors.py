@@ -134,3 +134,25 @@ def test_the_estimate_is_printed_and_a_run_too_large_refused_at_once(tmp_path):
     # the estimate comes from the geometry alone: within 10 % of what was built and run
     assert abs(fluid / summary["particles_fluid"] - 1) < 0.1 and abs(walls / summary["particles_boundary"] - 1) < 0.1
     assert abs(steps / summary["steps"] - 1) < 0.3
+
+
+def test_the_estimate_counts_the_compile_time_where_the_kernels_are_not_cached(tmp_path, monkeypatch):
+    """Issue 38: "~1 s" and then 40 s of compiling.  With no compiled kernel of the case's
+    dimension in Numba's cache the estimate adds the typical compile time and says so."""
+    import numba
+
+    from sloshsph.setup import COMPILE_SECONDS, estimate, resolve_case
+
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
+    flat, box = resolve_case("hydrostatic", dx=0.02), resolve_case("hydrostatic-3d", dx=0.02)
+    cold = estimate(flat, 2)
+    assert cold.compile_seconds == COMPILE_SECONDS[2] > 0
+    assert re.search(r"~\d+ s on 2 threads \+ ~\d+ s compiling the kernels first \(not in Numba's cache yet\)$",
+                     cold.line(2)), cold.line(2)
+    # a 2D run's kernels in the cache (as Numba names its files): the 2D estimate drops it, not the 3D one
+    folder = tmp_path / "sloshsph_0123"
+    folder.mkdir()
+    (folder / "frames.place_rigid-167.py311.nbi").write_bytes(b"")
+    warm = estimate(flat, 2)
+    assert warm.compile_seconds == 0 and "compiling" not in warm.line(2) and warm.seconds == cold.seconds
+    assert estimate(box, 2).compile_seconds == COMPILE_SECONDS[3] > 0
