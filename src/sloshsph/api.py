@@ -30,10 +30,10 @@ import numpy as np
 import psutil
 
 from . import __version__
-from .config import builtin_case_names, case_to_toml
+from .config import builtin_case_descriptions, builtin_case_names, case_to_toml
 from .engine import Engine
-from .errors import CaseError, OutputError, RunFailed, output_error
-from .io import SnapshotWriter, atomic_write_text, write_impacts_csv, write_json, write_probes_csv
+from .errors import CaseError, OutputError, RunFailed, RunFolderError, output_error
+from .io import SnapshotWriter, atomic_write_text, read_probes_csv, write_impacts_csv, write_json, write_probes_csv
 from .setup import Case, Estimate, estimate, resolve_case
 from .simulation import motion_columns, simulate
 from .summary import NO_CHECKPOINT, force_series, impact_events, motion_series, probe_series, summarize
@@ -50,9 +50,39 @@ def load_case(source: str | Path | dict, *, dx: float | None = None, end_time: f
     return resolve_case(source, list((set or {}).items()), dx=dx, end_time=end_time)
 
 
-def cases() -> list[str]:
-    """The names of the built-in cases."""
-    return builtin_case_names()
+def cases(describe: bool = False) -> list[str] | dict[str, str]:
+    """The names of the built-in cases; ``describe=True``: {name: one-line description}, as
+    ``sloshsph cases`` prints them."""
+    return builtin_case_descriptions() if describe else builtin_case_names()
+
+
+def open_run(folder: str | Path) -> "Result":
+    """A finished (or stopped) run's :class:`Result`, read back from its output folder (what
+    :func:`run` wrote there): summary.json, probes.csv, forces.csv, motion.csv, impacts.csv
+    and the case of its config.toml.  No engine is kept: ``particles`` is not available (the
+    snapshots are in snapshots.h5, :func:`sloshsph.io.read_snapshots`).  Also ``ss.open``."""
+    import json
+    import tomllib
+
+    out = Path(folder)
+    if not (out / "summary.json").is_file() or not (out / "probes.csv").is_file():
+        raise RunFolderError(f"{out}: not a finished run's output folder (no summary.json / probes.csv)")
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    case = None
+    if (out / "config.toml").is_file():
+        case = resolve_case(tomllib.loads((out / "config.toml").read_text(encoding="utf-8")))
+
+    def table(name: str) -> dict:
+        return read_probes_csv(out / name) if (out / name).is_file() else {}
+
+    events = {p.name: [] for p in case.probe if p.type == "pressure"} if case is not None else {}
+    if (out / "impacts.csv").is_file():
+        import csv
+
+        with open(out / "impacts.csv", newline="", encoding="utf-8") as handle:
+            for row in csv.DictReader(handle):
+                events.setdefault(row["probe"], []).append({k: float(row[k]) for k in IMPACT_COLUMNS[2:]})
+    return Result(out, summary, table("probes.csv"), table("forces.csv"), events, None, table("motion.csv"), case)
 
 
 @dataclass
@@ -67,7 +97,9 @@ class Result:
         [m/s], ``omega`` [deg/s]); for a structure the liquid moves, the solved motion
     events : per pressure probe, its impacts (dicts of start, time, peak, rise_time, duration,
         impulse)
-    engine : the engine in its final state (``engine.particles``: the particles)
+    engine : the engine in its final state (``engine.particles``: the particles); None for a
+        run read back by :func:`open_run`
+    case : the case that ran
     """
 
     out: Path | None
@@ -75,8 +107,9 @@ class Result:
     series: dict
     force_series: dict
     events: dict
-    engine: Engine
+    engine: Engine | None
     motion_series: dict
+    case: Case | None = None
 
     @cached_property
     def motion(self):
@@ -88,6 +121,9 @@ class Result:
     @property
     def particles(self):
         """The particles at the end of the run (:class:`sloshsph.state.Particles`)."""
+        if self.engine is None:
+            raise AttributeError("particles: a run read back from its folder keeps no engine; its snapshots "
+                                 "are in snapshots.h5 (sloshsph.io.read_snapshots)")
         return self.engine.particles
 
     @cached_property
@@ -186,7 +222,7 @@ def run(case: Case, out: str | Path | None = None, *, progress: bool | None = No
     if governor is not None:  # the largest count it could take, and the steps at each it took
         summary["threads"] = governor.most
         summary["thread_steps"] = {str(k): v for k, v in sorted(governor.steps_at.items())}
-    result = Result(out, summary, series, force_series(sim), events, sim.parts.engine, motion_series(sim))
+    result = Result(out, summary, series, force_series(sim), events, sim.parts.engine, motion_series(sim), case)
     if out is not None:
         try:
             write_outputs(result, sim)

@@ -17,7 +17,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from .config import PROBE_UNITS, builtin_case_names, case_to_toml, load_case_dict
+from .config import PROBE_UNITS, builtin_case_descriptions, case_to_toml
 from . import __version__
 from .config import commented_toml, did_you_mean
 from .errors import CaseError, CheckpointError, CompareError, OutputError, RunFailed, StudyError
@@ -71,9 +71,8 @@ def cases_command() -> None:
     table = Table(show_header=True, header_style="bold")
     table.add_column("case")
     table.add_column("description")
-    for name in builtin_case_names():
-        info = load_case_dict(name).get("case", {})
-        table.add_row(name, info.get("description", ""))
+    for name, description in builtin_case_descriptions().items():
+        table.add_row(name, description)
     out_console.print(table)
 
 

@@ -509,6 +509,11 @@ def builtin_case_names() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
+def builtin_case_descriptions() -> dict[str, str]:
+    """{name: one-line description} of the built-in cases, by name."""
+    return {name: load_case_dict(name).get("case", {}).get("description", "") for name in builtin_case_names()}
+
+
 def load_case_dict(source: str | Path) -> dict:
     """Read a case by built-in name or TOML path into a plain dict."""
     text, origin = None, str(source)
@@ -807,7 +812,7 @@ def _commented_table(lines: list[str], model, path: str, header: str | None, con
     for name, values, array in nested:
         sub = f"{path}.{name}" if path else name
         for value in values:
-            _commented_table(lines, value, sub, f"[[{sub}]]" if array else f"[{sub}]", context)
+            _commented_table(lines, value, sub, f"[[{sub}]]" if array else f"[{sub}]", context, source_dir)
 
 
 def _inline(value) -> str:

@@ -7,7 +7,8 @@ them, the command line and the Python API catch them).
   message starts with the key relative to its section (``baffle.0.`` is prefixed where it is
   caught) — a :class:`CaseError`.
 * :class:`StudyError` — a bad study file or option (a :class:`CaseError`).
-* :class:`CompareError` — a folder given to ``compare`` is not a run, or lacks the probe.
+* :class:`CompareError` — a folder given to ``compare`` is not a run, or lacks the probe
+  (:class:`RunFolderError`: one given to ``ss.open``).
 * :class:`CheckpointError` — no usable checkpoint, or one of another run.
 * :class:`OutputError` — a folder or file that cannot be created or written (read-only file
   system, a file where a folder should be, no permission, disk full); the message names the
@@ -38,6 +39,10 @@ class StudyError(CaseError):
 
 class CompareError(SloshError, ValueError):
     """A folder is not a run output, or lacks the probe."""
+
+
+class RunFolderError(CompareError):
+    """A folder given as a run's output (``ss.open``) is not one."""
 
 
 class CheckpointError(SloshError, ValueError):

@@ -13,3 +13,11 @@ Positive = Annotated[float, Field(gt=0)]
 
 class Section(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True, validate_default=True, frozen=True)
+
+    def __dir__(self):
+        """The table's keys and sloshsph's own methods (``replace``, ``save``, ``derived`` on a
+        case), not pydantic's forty: what ``dir(case)`` and tab completion should show.  The
+        pydantic ones still work (``case.model_dump()``)."""
+        own = {name for klass in type(self).__mro__ if klass.__module__.startswith("sloshsph")
+               for name in vars(klass) if not name.startswith(("_", "model_"))}
+        return sorted(set(type(self).model_fields) | own | {"model_dump"})

@@ -197,6 +197,15 @@ class Case(config.Case):
         data = config.drop_none(self.model_dump())
         return resolve_case(data, overrides_from(set), dx=dx, end_time=end_time)
 
+    def save(self, path: str | Path) -> Path:
+        """Write the case as a TOML case file, each key's unit and meaning as a comment above
+        it (``sloshsph show-config --all``'s text, with the folder that relative file paths
+        are read from); :func:`resolve_case` (``ss.load_case``) reads it back with the same
+        options (a case that had no ``case.source_dir`` gets the file's folder)."""
+        path = Path(path)
+        path.write_text(config.commented_toml(self, source_dir=True), encoding="utf-8")
+        return path
+
 
 def overrides_from(values: dict[str, Any] | None) -> list[tuple[str, Any]]:
     """``{"key": value}`` as the (key, value) overrides :func:`resolve_case` takes."""

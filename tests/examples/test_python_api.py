@@ -18,6 +18,40 @@ def test_dir_lists_the_api():
     assert {"load_case", "run", "cases", "Case", "Result", "CaseError", "RunFailed", "load_study",
             "run_study"} <= names
     assert "kishev-2006" in ss.cases()
+    assert "open" in names and "open" not in ss.__all__  # `from sloshsph import *` keeps the built-in open
+
+
+def test_cases_with_their_descriptions():
+    """Issue 38: ss.cases() named the cases only; describe=True adds what `sloshsph cases` prints."""
+    names = ss.cases()
+    described = ss.cases(describe=True)
+    assert isinstance(names, list) and list(described) == names
+    assert described["kishev-2006"].startswith("Kishev et al. (2006)")
+
+
+def test_dir_of_a_case_shows_its_sections_and_methods():
+    """Issue 38: dir(case) listed pydantic's methods; now the tables and sloshsph's own methods."""
+    case = ss.load_case("kishev-2006")
+    names = dir(case)
+    assert {"case", "time", "tank", "fill", "motion", "sph", "probe", "output", "derived", "replace",
+            "save"} <= set(names)
+    assert "model_validate" not in names and "model_json_schema" not in names and len(names) < 25
+    assert {"boundary", "kernel", "coulomb"} <= set(dir(case.sph)) and "model_copy" not in dir(case.sph)
+    assert case.model_dump()["case"]["name"] == "kishev-2006"  # pydantic's methods still work
+
+
+def test_a_case_saved_as_toml_reads_back(tmp_path):
+    """Issue 38: Case.save writes a commented case file that load_case reads back as the case."""
+    case = ss.load_case("kishev-2006", dx=0.02, set={"sph.boundary": "lennard_jones", "fill.0.depth": 0.1})
+    path = case.save(tmp_path / "mine.toml")
+    text = path.read_text(encoding="utf-8")
+    assert "# initial fluid particle spacing [m]\ndx = 0.02" in text and "chamfer_top = " in text  # every key
+    again = ss.load_case(path)
+    assert again.model_dump(exclude={"case": {"source_dir"}}) == case.model_dump(exclude={"case": {"source_dir"}})
+    # a case read from a file keeps the folder its relative paths are read from
+    (tmp_path / "elsewhere").mkdir()
+    copy = ss.load_case(again.save(tmp_path / "elsewhere" / "copy.toml"))
+    assert copy == again and copy.case.source_dir == str(tmp_path.resolve())
 
 
 def test_load_case_validates_as_the_command_line_does():
@@ -54,6 +88,20 @@ def test_run_returns_data_frames(tmp_path):
                                          "impulse"]
     assert res.summary["status"] == "completed" and res.summary["steps"] > 0
     assert res.particles.n == res.summary["particles_fluid"] + res.summary["particles_boundary"]
+    # issue 38: ss.open gives the finished run's Result back from its folder
+    back = ss.open(tmp_path / "k")
+    assert back.summary == res.summary and back.out == tmp_path / "k"
+    assert list(back.probes.columns) == list(res.probes.columns)
+    assert np.allclose(back.probes.to_numpy(), written.to_numpy())
+    assert list(back.forces.columns) == list(res.forces.columns)
+    assert list(back.motion.columns) == list(res.motion.columns)
+    assert list(back.impacts.columns) == list(res.impacts.columns) and len(back.impacts) == len(res.impacts)
+    assert set(back.events) == set(res.events)
+    assert back.case == res.case == case
+    with pytest.raises(AttributeError, match="snapshots"):
+        back.particles
+    with pytest.raises(ss.RunFolderError, match="not a finished run's output folder"):
+        ss.open(tmp_path)
 
 
 def test_the_example_script_runs(tmp_path):
