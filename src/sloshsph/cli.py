@@ -173,9 +173,9 @@ def _resumed_case(folder: Path, case, set_, dx, end_time, output):
 @app.command("compare")
 def compare_command(folders: List[Path] = typer.Argument(..., help="output folders; the first is the reference"),
                     probe: Optional[List[str]] = typer.Option(
-                        None, "--probe", "-p", help="probe to compare, by name: a pressure probe, an elevation gauge or "
-                                                    "a front (repeatable; default: every probe the runs share, a "
-                                                    "table and a figure panel each)"),
+                        None, "--probe", "-p", help="probe to compare, by name: a pressure probe, an elevation "
+                                                    "gauge or a front (repeatable; default: every probe the runs "
+                                                    "share, a table and a figure panel each)"),
                     output: Path = typer.Option(Path("comparison.png"), "-o", "--output", help="figure path (.png); a .json beside it"),
                     start: Optional[float] = typer.Option(None, "--from", help="peak window start [s]"),
                     end: Optional[float] = typer.Option(None, "--to", help="peak window end [s]")) -> None:

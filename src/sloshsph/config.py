@@ -163,9 +163,11 @@ class FillBlock(_Section):
     @model_validator(mode="after")
     def _one_form(self):
         given = [name for name in ("depth", "volume", "fraction") if getattr(self, name) is not None]
-        if len(given) > 1 or (given and given[0] != "depth" and any(
-                getattr(self, name) is not None for name in ("x", "y", "z"))):
-            raise ValueError("give one of depth, volume, fraction or x/y, not two of them")
+        corners = [name for name in ("x", "y", "z") if getattr(self, name) is not None]
+        if len(given) > 1 or (given and given[0] != "depth" and corners):
+            raise ValueError(f"give one of depth, volume, fraction or x/y, not two of them (got "
+                             f"{' and '.join(given + (['/'.join(corners)] if corners else []))}; "
+                             "to change the form, give the whole block: --set 'fill=[{fraction = 0.3}]')")
         if self.volume is not None:
             if self.wave_amplitude:
                 raise ValueError("wave_amplitude needs a depth layer (give depth, not volume)")

@@ -185,7 +185,8 @@ def test_show_config_lists_the_keys_that_apply_and_all_with_all():
     tanker = cli("show-config", "road-tanker").stdout  # a 3D cylinder: its heads, not the chamfers
     assert "head_depth = " in tanker and "chamfer_top = " not in tanker and "wave_mode_y = " in tanker
     # a key set away from its default is shown even where it does not apply
-    assert "chamfer_top = [0.01, 0.01]" in cli("show-config", "kishev-2006", "--set", "tank.chamfer_top=[0.01, 0.01]").stdout
+    changed = cli("show-config", "kishev-2006", "--set", "tank.chamfer_top=[0.01, 0.01]").stdout
+    assert "chamfer_top = [0.01, 0.01]" in changed
 
 
 def test_an_invalid_choice_names_the_value_once():

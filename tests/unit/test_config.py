@@ -108,8 +108,10 @@ def test_fill_fraction_of_the_height():
         with pytest.raises(CaseError, match=r"^fill\.0\.fraction: ") as err:
             resolve_case("hydrostatic", [("fill", [{"fraction": bad}])])
         assert words in str(err.value)
-    with pytest.raises(CaseError, match="give one of depth, volume, fraction"):
+    with pytest.raises(CaseError, match="give one of depth, volume, fraction .*got depth and fraction"):
         resolve_case("hydrostatic", [("fill", [{"fraction": 0.3, "depth": 0.1}])])
+    with pytest.raises(CaseError, match=r"got depth and fraction; .*--set 'fill=\[\{fraction = 0\.3\}\]'"):
+        resolve_case("hydrostatic", ["fill.0.fraction=0.3"])  # --set adds a key beside the file's depth
 
 
 def test_a_fill_too_deep_is_told_as_a_depth():
