@@ -18,9 +18,9 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from .config import PROBE_UNITS, builtin_case_names, case_to_toml, load_case_dict
+from .config import PROBE_UNITS, builtin_case_descriptions, case_to_toml
 from . import __version__
-from .config import commented_toml
+from .config import commented_toml, did_you_mean
 from .errors import CaseError, CheckpointError, CompareError, OutputError, RunFailed, StudyError
 from .setup import resolve_case
 
@@ -72,9 +72,8 @@ def cases_command() -> None:
     table = Table(show_header=True, header_style="bold")
     table.add_column("case")
     table.add_column("description")
-    for name in builtin_case_names():
-        info = load_case_dict(name).get("case", {})
-        table.add_row(name, info.get("description", ""))
+    for name, description in builtin_case_descriptions().items():
+        table.add_row(name, description)
     out_console.print(table)
 
 
@@ -82,14 +81,17 @@ def cases_command() -> None:
 def show_config(case: str = typer.Argument(..., help="built-in case name or TOML file"),
                 set_: Optional[List[str]] = typer.Option(None, "--set", help=SET_HELP),
                 dx: Optional[float] = typer.Option(None, "--dx", help="particle spacing [m]"),
-                end_time: Optional[float] = typer.Option(None, "--end-time", help="end time [s]")) -> None:
+                end_time: Optional[float] = typer.Option(None, "--end-time", help="end time [s]"),
+                all_: bool = typer.Option(False, "--all", help="every key, also those that do not apply to the "
+                                                               "case (other tank shapes, motions, 2D or 3D)")) -> None:
     """Print the fully resolved case (defaults < file < overrides) as TOML, each key with its
-    unit and meaning as a comment; the output runs as a case file."""
+    unit and meaning as a comment; the output runs as a case file.  Keys that do not apply to
+    the case's dimension and shapes are left out unless --all."""
     try:
         resolved = resolve_case(case, set_ or [], dx=dx, end_time=end_time)
     except CaseError as err:
         _fail(str(err))
-    sys.stdout.write(commented_toml(resolved))
+    sys.stdout.write(commented_toml(resolved, all_keys=all_))
 
 
 @app.command("run")
@@ -180,30 +182,39 @@ def _resumed_case(folder: Path, case, set_, dx, end_time, output):
 
 @app.command("compare")
 def compare_command(folders: List[Path] = typer.Argument(..., help="output folders; the first is the reference"),
-                    probe: str = typer.Option(..., "--probe", "-p", help="pressure probe name"),
+                    probe: Optional[List[str]] = typer.Option(
+                        None, "--probe", "-p", help="probe to compare, by name: a pressure probe, an elevation "
+                                                    "gauge or a front (repeatable; default: every probe the runs "
+                                                    "share, a table and a figure panel each)"),
                     output: Path = typer.Option(Path("comparison.png"), "-o", "--output", help="figure path (.png); a .json beside it"),
                     start: Optional[float] = typer.Option(None, "--from", help="peak window start [s]"),
                     end: Optional[float] = typer.Option(None, "--to", help="peak window end [s]")) -> None:
-    """Plot one probe from several runs together and report each run's peak reduction."""
-    from .compare import compare
+    """Plot probes from several runs together and report each run's peak and its change
+    against the first run (one table and figure panel per probe)."""
+    from .compare import compare, signed_percent
 
     window = None if start is None and end is None else (start or 0.0, end if end is not None else float("inf"))
+    asked = probe[0] if probe and len(probe) == 1 else (probe or None)
     try:
-        result = compare(folders, probe, output, window)
+        result = compare(folders, asked, output, window)
     except CompareError as err:
         _fail(str(err))
     numbers = json.loads(output.with_suffix(".json").read_text())
-    unit = numbers.get("unit", "")
-    digits = 0 if unit == "Pa" else 4
-    table = Table(show_header=True, header_style="bold")
-    for col in ("case", escape(f"peak {probe} [{unit}]"), "at [s]", "reduction"):
-        table.add_column(col)
-    for k, (name, info) in enumerate(result.items()):
-        table.add_row(escape(name), f"{info['peak']:.{digits}f}", f"{info['peak_time']:.3f}",
-                      "reference" if k == 0 else f"{info['reduction_percent']:.1f} %")
-    out_console.print(table)
+    tables = {asked: (numbers, result)} if isinstance(asked, str) else \
+        {name: (numbers["probes"][name], result[name]) for name in result}
+    for name, (info, runs) in tables.items():
+        unit = info.get("unit", "")
+        digits = 0 if unit == "Pa" else 4
+        table = Table(show_header=True, header_style="bold")
+        for col in ("case", f"peak {name} [{unit}]", "at [s]", "change"):
+            table.add_column(escape(col))  # escaped: rich would read "[s]" as its strike-through tag
+        for k, (run, peak) in enumerate(runs.items()):
+            table.add_row(escape(run), f"{peak['peak']:.{digits}f}", f"{peak['peak_time']:.3f}",
+                          "reference" if k == 0 else signed_percent(peak["change_percent"]))
+        out_console.print(table)
     low, high = numbers["window"]
-    out_console.print(f"peaks over t = {low:.4g} … {'end' if high is None else f'{high:.4g}'} s", highlight=False)
+    span = f"from t = {low:.4g} s to the end" if high is None else f"over t = {low:.4g} … {high:.4g} s"
+    out_console.print(f"peaks {span}; change = peak / the reference's peak − 1", highlight=False)
     out_console.print(f"figure: {output}  numbers: {output.with_suffix('.json')}")
 
 
@@ -225,7 +236,8 @@ def validate_command(cases: Optional[List[str]] = typer.Argument(None, help="val
     chosen = cases or validation.names()
     unknown = [c for c in chosen if c not in validation.names()]
     if unknown:
-        _fail(f"validate: unknown case {unknown[0]!r} (known: {', '.join(validation.names())})")
+        _fail(f"validate: unknown case {unknown[0]!r}{did_you_mean(unknown[0], validation.names())} "
+              "(sloshsph validate --list lists them)")
     _use_threads(threads)
     (output / "figures").mkdir(parents=True, exist_ok=True)
     failed = []

@@ -14,6 +14,7 @@ aliases rather than rename.
 from __future__ import annotations
 
 import copy
+import difflib
 import re
 import tomllib
 from importlib import resources
@@ -131,6 +132,10 @@ class FillBlock(_Section):
     volume: Union[float, None] = Field(None, gt=0, description="a layer holding this volume [m³; 2D: m² per metre "
                                        "of depth], its depth found from the tank's shape (replaced by that depth "
                                        "when the case is resolved)")
+    fraction: Union[Annotated[float, Field(gt=0, le=1)], None] = Field(
+        None, description='a layer filled to this fraction of the tank\'s height [-], 0.3 or "30%": depth = '
+        "fraction × the height from the tank's lowest to its highest point (the inner height; a cylinder's "
+        "diameter) (replaced by that depth when the case is resolved)")
     wave_amplitude: float = Field(0.0, description="depth layer: surface starts as depth + a·cos(nπx/L) [m]")
     wave_mode: int = Field(1, ge=0, description="depth layer: sloshing mode n of the initial surface [-] (3D: "
                            "the mode number m along x)")
@@ -141,16 +146,36 @@ class FillBlock(_Section):
         'pressure); "velocity": the surface starts flat with the linear mode\'s velocity field, '
         "which reaches the amplitude a a quarter period later (a clean single-mode start)")
 
+    @field_validator("fraction", mode="before")
+    @classmethod
+    def _percent(cls, value):
+        """ "30%" (or "30 %") as 0.3; a number as it is."""
+        if isinstance(value, str):
+            text = value.strip()
+            try:
+                value = float(text[:-1]) / 100.0 if text.endswith("%") else float(text)
+            except ValueError:
+                raise ValueError('must be a fraction of the height (0.3) or a percentage ("30%")') from None
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and value > 1:
+            raise ValueError(f'{value:g} is more than the whole height: at most 1 (or "100%")')
+        return value
+
     @model_validator(mode="after")
     def _one_form(self):
+        given = [name for name in ("depth", "volume", "fraction") if getattr(self, name) is not None]
+        corners = [name for name in ("x", "y", "z") if getattr(self, name) is not None]
+        if len(given) > 1 or (given and given[0] != "depth" and corners):
+            raise ValueError(f"give one of depth, volume, fraction or x/y, not two of them (got "
+                             f"{' and '.join(given + (['/'.join(corners)] if corners else []))}; "
+                             "to change the form, give the whole block: --set 'fill=[{fraction = 0.3}]')")
         if self.volume is not None:
-            if self.depth is not None or self.x is not None or self.y is not None or self.z is not None:
-                raise ValueError("give either volume, depth or x/y, not two of them")
             if self.wave_amplitude:
                 raise ValueError("wave_amplitude needs a depth layer (give depth, not volume)")
             return self
+        if self.fraction is not None:  # a depth once resolved (setup.resolve_case), checked as one then
+            return self
         if self.depth is None and (self.x is None or self.y is None):
-            raise ValueError("give either depth, volume or both x = [x0, x1] and y = [y0, y1]")
+            raise ValueError("give either depth, volume, fraction or both x = [x0, x1] and y = [y0, y1]")
         if self.depth is not None and (self.x is not None or self.y is not None or self.z is not None):
             raise ValueError("give either depth or x/y, not both")
         if self.wave_amplitude and self.depth is None:
@@ -495,6 +520,11 @@ def builtin_case_names() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
+def builtin_case_descriptions() -> dict[str, str]:
+    """{name: one-line description} of the built-in cases, by name."""
+    return {name: load_case_dict(name).get("case", {}).get("description", "") for name in builtin_case_names()}
+
+
 def load_case_dict(source: str | Path) -> dict:
     """Read a case by built-in name or TOML path into a plain dict."""
     text, origin = None, str(source)
@@ -517,8 +547,8 @@ def load_case_dict(source: str | Path) -> dict:
         folder = resources.files("sloshsph") / "cases"
         candidate = folder / f"{source}.toml"
         if not candidate.is_file():
-            names = ", ".join(builtin_case_names())
-            raise CaseError(f"case: {origin!r} is neither a TOML file nor a built-in case ({names})")
+            raise CaseError(f"case: {origin!r} is neither a TOML file nor a built-in case"
+                            f"{did_you_mean(str(source), builtin_case_names())} (sloshsph cases lists them)")
         text = candidate.read_text(encoding="utf-8")
     try:
         data = tomllib.loads(text)
@@ -527,6 +557,42 @@ def load_case_dict(source: str | Path) -> dict:
     if path.is_file() and isinstance(data.get("case", {}), dict):
         data.setdefault("case", {}).setdefault("source_dir", str(path.resolve().parent))
     return data
+
+
+def did_you_mean(word: str, known) -> str:
+    """"; did you mean 'x'?" for the names of ``known`` closest to a mistyped ``word``
+    (difflib), or "" when none is close: a hint instead of a list of every name."""
+    close = difflib.get_close_matches(word, list(known), n=3, cutoff=0.6)
+    if not close:
+        return ""
+    return f"; did you mean {' or '.join(repr(c) for c in close)}?"
+
+
+def _fields_at(loc) -> list[str]:
+    """The keys of the table at a pydantic error location (``("sph", "bogus")``: those of
+    [sph]), walking :class:`Case`'s fields; [] where the path leaves the schema."""
+    model = Case
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        field = model.model_fields.get(str(part)) if isinstance(model, type) else None
+        if field is None:
+            return []
+        model = _section_in(field.annotation)
+        if model is None:
+            return []
+    return [name for name in model.model_fields if name != "source_dir"]
+
+
+def _section_in(annotation):
+    """The Section class an annotation holds (itself, in a list or a Union), else None."""
+    if isinstance(annotation, type) and issubclass(annotation, Section):
+        return annotation
+    for arg in getattr(annotation, "__args__", ()):
+        found = _section_in(arg)
+        if found is not None:
+            return found
+    return None
 
 
 def parse_override(text: str) -> tuple[str, Any]:
@@ -623,7 +689,9 @@ def _format_validation_error(err: ValidationError) -> str:
     for e in same:
         message = e["msg"]
         if e["type"] == "extra_forbidden":
-            message = "unknown key"
+            known = _fields_at(e["loc"][:-1])
+            hint = did_you_mean(str(e["loc"][-1]), known)
+            message = "unknown key" + (f" ({hint[2:]})" if hint else f" (known: {', '.join(known)})" if known else "")
         elif message.startswith("Value error, "):
             message = message[len("Value error, "):]
         if message not in messages:
@@ -642,13 +710,22 @@ def case_to_toml(case: Case) -> str:
     return tomli_w.dumps(drop_none(case.model_dump()))
 
 
-def commented_toml(case: Case) -> str:
+def commented_toml(case: Case, all_keys: bool = True, source_dir: bool = False) -> str:
     """The resolved case as TOML with each key's unit and meaning as a comment above it (the
-    field descriptions of this schema), without the internal ``case.source_dir``; it reads
-    back as the same case."""
+    field descriptions of this schema), without the internal ``case.source_dir`` (unless
+    ``source_dir``); it reads back as the same case.  ``all_keys=False``: keys that do not
+    apply to the case's dimension and shapes (:func:`_applies`) and hold their default are
+    left out (``sloshsph show-config``; ``--all`` keeps them)."""
     lines = ["# The resolved case (defaults < case file < overrides); each key's unit and meaning above it.",
              "# Run it as it is: sloshsph run this.toml"]
-    _commented_table(lines, case, "", None)
+    hidden: list[str] = []
+    context = None if all_keys else {"dim": _dimension(case), "boundary": case.sph.boundary, "hidden": hidden}
+    _commented_table(lines, case, "", None, context, source_dir)
+    if hidden:
+        shape = case.tank.shape
+        lines += ["", f"# {len(hidden)} keys and tables that do not apply to this {_dimension(case)}D {shape!r} "
+                  "case (its tank shape, motion, probe types, wall treatment) are left out, at their defaults; "
+                  "sloshsph show-config --all lists every key"]
     return "\n".join(lines) + "\n"
 
 
@@ -714,16 +791,87 @@ def _section_of(annotation):
     return None
 
 
-def _commented_table(lines: list[str], model, path: str, header: str | None) -> None:
+THREE_D_SHAPES = ("box", "prismatic", "cylinder", "mesh")
+
+
+def _dimension(case) -> int:
+    """2 or 3: the case's derived dimension, else from its tank's shape."""
+    try:
+        return int(case.derived.dim)
+    except Exception:  # a bare config.Case, or one whose tank cannot be built
+        return 3 if case.tank.shape in THREE_D_SHAPES else 2
+
+
+# the field that selects a table's variant, and its names, per section class (besides a
+# Literal "type" field's own choices); and the aliases among those names
+_SELECTORS = {"TankSection": ("shape", TANK_SHAPES), "Baffle": ("shape", BAFFLE_SHAPES),
+              "MotionSection": ("type", MOTIONS)}
+_ALIASES = {"composite": "piecewise"}
+_QUALIFIER = re.compile(r"^([\w\s,/()\"-]{1,40}):\s")
+
+
+def _applies(model, field, context: dict) -> bool:
+    """Whether a key (``field`` of the table ``model``) applies to the case, read off its
+    description's qualifiers: "3D: …", "box (3D): …", "sinusoid/roll: …", "depth layer: …"
+    (each "; "-part may have one).  A qualifier naming variants of the table's selector
+    (tank.shape, motion.type, probe.type, baffle.shape) applies where the selector is one of
+    them; "2D"/"3D" where the case has that dimension; anything else always applies."""
+    names, dims = set(), set()
+    for k, part in enumerate((field.description or "").split("; ")):
+        match = _QUALIFIER.match(part)
+        if match is None:
+            continue
+        for word in re.split(r"[,/]", match.group(1).replace("(", " ").replace(")", " ")):
+            word = word.strip().strip('"')
+            for dim in ("2D", "3D"):
+                if word == dim or word.startswith(dim + " ") or word.endswith(" " + dim):
+                    if k == 0:  # a later "2D: unused" is a remark, not where the key applies
+                        dims.add(int(dim[0]))
+                    word = word.replace(dim, "").strip()
+            if word:
+                names.add(word)
+    if dims and context["dim"] not in dims:
+        return False
+    kind = type(model).__name__
+    if kind == "FillBlock" and "depth layer" in names:
+        return model.depth is not None
+    selector, choices = _SELECTORS.get(kind, ("type", None))
+    if choices is None:
+        annotation = type(model).model_fields.get(selector)
+        choices = getattr(annotation.annotation, "__args__", ()) if annotation is not None else ()
+    known = {n for n in names if n in choices}
+    if known:
+        value = getattr(model, selector)
+        return _ALIASES.get(value, value) in known
+    return True
+
+
+def _at_default(field, value) -> bool:
+    """Whether ``value`` is the field's default (a table: all of its keys)."""
+    try:
+        default = field.get_default(call_default_factory=True)
+    except Exception:  # a required field
+        return False
+    dump = (lambda v: v.model_dump() if isinstance(v, Section) else v)
+    return dump(value) == dump(default)
+
+
+def _commented_table(lines: list[str], model, path: str, header: str | None, context: dict | None = None,
+                     source_dir: bool = False) -> None:
     """``model``'s keys under ``header`` (None: the top level), then its tables and arrays of
-    tables."""
+    tables; with ``context`` (:func:`commented_toml`), those that do not apply left out."""
     if header is not None:
         lines += ["", header]
     nested = []
     for name, field in type(model).model_fields.items():
-        if (path, name) == ("case", "source_dir"):
+        if (path, name) == ("case", "source_dir") and not (source_dir and model.source_dir):
             continue
         value = getattr(model, name)
+        if context is not None and _at_default(field, value) and (
+                not _applies(model, field, context)
+                or (path == "sph" and name in BOUNDARIES and name != context["boundary"])):
+            context["hidden"].append(f"{path}.{name}" if path else name)
+            continue
         if isinstance(value, Section):
             nested.append((name, [value], False))
         elif isinstance(value, list) and value and all(isinstance(v, Section) for v in value):
@@ -737,7 +885,7 @@ def _commented_table(lines: list[str], model, path: str, header: str | None) -> 
     for name, values, array in nested:
         sub = f"{path}.{name}" if path else name
         for value in values:
-            _commented_table(lines, value, sub, f"[[{sub}]]" if array else f"[{sub}]")
+            _commented_table(lines, value, sub, f"[[{sub}]]" if array else f"[{sub}]", context, source_dir)
 
 
 def _inline(value) -> str:

@@ -19,7 +19,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import config
+from . import config, kernel_cache
 from .boundaries import BOUNDARIES, WallPlacement, WallScales, WallTreatment
 from .errors import CaseError, GeometryError
 from .geometry import BoxSolid, GaugeColumn, PrismSolid, Tank, baffle_polygons, gauge_column, baffle_solids_3d, build_tank, layer_depth, opening_height, fill_boxes, segment_distances, wall_particles
@@ -254,6 +254,15 @@ class Case(config.Case):
         data = config.drop_none(self.model_dump())
         return resolve_case(data, overrides_from(set), dx=dx, end_time=end_time)
 
+    def save(self, path: str | Path) -> Path:
+        """Write the case as a TOML case file, each key's unit and meaning as a comment above
+        it (``sloshsph show-config --all``'s text, with the folder that relative file paths
+        are read from); :func:`resolve_case` (``ss.load_case``) reads it back with the same
+        options (a case that had no ``case.source_dir`` gets the file's folder)."""
+        path = Path(path)
+        path.write_text(config.commented_toml(self, source_dir=True), encoding="utf-8")
+        return path
+
 
 def overrides_from(values: dict[str, Any] | None) -> list[tuple[str, Any]]:
     """``{"key": value}`` as the (key, value) overrides :func:`resolve_case` takes."""
@@ -266,7 +275,7 @@ def resolve_case(source: str | Path | dict, overrides: list | None = None, dx: f
     ``--set`` takes them, or (key, value) pairs — validated against the schema, the geometry
     and the time step; every problem is a :class:`~sloshsph.errors.CaseError` naming the key."""
     case = config.validate_case(source, overrides, dx=dx, end_time=end_time, model=Case)
-    if any(block.volume is not None for block in case.fill):
+    if any(block.volume is not None or block.fraction is not None for block in case.fill):
         case = _volumes_as_depths(case)
     check_geometry(case)
     return case
@@ -274,7 +283,9 @@ def resolve_case(source: str | Path | dict, overrides: list | None = None, dx: f
 
 def _volumes_as_depths(case: Case) -> Case:
     """The case with each ``[[fill]] volume`` replaced by the depth of the layer that holds it
-    (:func:`sloshsph.geometry.layer_depth`), so that everything downstream sees a depth layer."""
+    (:func:`sloshsph.geometry.layer_depth`), and each ``fraction`` by that fraction of the
+    tank's height (its lowest to its highest point), so that everything downstream sees a
+    depth layer."""
     try:
         tank = build_tank(case.tank, case.case.source_dir)
     except GeometryError as err:
@@ -287,6 +298,9 @@ def _volumes_as_depths(case: Case) -> Case:
             except GeometryError as err:
                 raise CaseError(f"fill.{index}.{err}") from None
             del data["fill"][index]["volume"]
+        elif block.fraction is not None:
+            data["fill"][index]["depth"] = block.fraction * float(tank.upper[-1] - tank.lower[-1])
+            del data["fill"][index]["fraction"]
     return config.validate_case(data, model=Case)
 
 
@@ -333,6 +347,7 @@ def check_geometry(case: Case) -> None:
         if case.fill[index].depth is not None:
             corners = np.array([[0.5 * (x0 + x1), y1]])  # a layer: its surface must be in the tank
         if not np.all(tank.contains(corners, margin=-eps * max(ux - lx, 1.0))):
+            _too_deep(case.fill[index], index, y1 - ly, uy - ly)
             raise CaseError(f"fill.{index}: block x=[{x0}, {x1}] y=[{y0}, {y1}] lies outside the "
                             f"tank ({lx:g}..{ux:g}, {ly:g}..{uy:g} m)")
         if (x1 - x0) < dx or (y1 - y0) < dx:
@@ -360,6 +375,20 @@ def check_geometry(case: Case) -> None:
     gauge_columns(case)
     check_wall_probes(case)
     check_time_and_motion(case)
+
+
+def _too_deep(block, index: int, top: float, height: float) -> None:
+    """A depth layer whose surface is above the tank (``top`` and ``height`` above its lowest
+    point [m]) as the depth it is: a :class:`~sloshsph.errors.CaseError` naming
+    ``fill.<index>.depth`` (or the initial wave's amplitude that lifts its crest there); nothing
+    for a block given by its corners, or one that fits."""
+    if block.depth is None:
+        return
+    if block.depth > height:
+        raise CaseError(f"fill.{index}.depth: {block.depth:g} m is deeper than the tank ({height:g} m high)")
+    if top > height:
+        raise CaseError(f"fill.{index}.wave_amplitude: the initial wave's crest, {block.depth:g} + "
+                        f"{abs(block.wave_amplitude):g} m, is higher than the tank ({height:g} m high)")
 
 
 def check_openings(case: Case, index: int, baffle) -> None:
@@ -431,6 +460,7 @@ def check_geometry_3d(case: Case, tank) -> None:
         lo, hi = np.array(box[0::2]), np.array(box[1::2])
         name = "depth" if case.fill[index].depth is not None else "z"
         if tank.roof and hi[2] > size[2] + eps:
+            _too_deep(case.fill[index], index, hi[2] - lo[2], size[2])
             raise CaseError(f"fill.{index}.{name}: the fluid reaches z = {hi[2]:g} m, above the roof ({size[2]:g} m)")
         if np.any(lo < -eps) or np.any(hi[:2] > size[:2] + eps):
             raise CaseError(f"fill.{index}: block x=[{lo[0]:g}, {hi[0]:g}] y=[{lo[1]:g}, {hi[1]:g}] z=[{lo[2]:g}, "
@@ -557,6 +587,11 @@ BYTES_PER_PARTICLE_3D_CELLS = 300
 BASE_MEMORY = 160 * 2 ** 20
 BYTES_PER_PARTICLE = 200
 BYTES_PER_CELL = 4
+# compiling the kernels into an empty cache [s]: 2D, sloshsph run benchmark-dam-break took 22.3 s
+# in all on the project's 2-core machine (README, "First run"); 3D, 1.2× that: hydrostatic-3d's
+# compile/load against hydrostatic's, 125 against 106 s, measured on 2026-12-25 on a 2-core
+# machine busy with other work (an empty NUMBA_CACHE_DIR each)
+COMPILE_SECONDS = {2: 22.0, 3: 27.0}
 
 
 def pair_list_skin(case: Case) -> float:
@@ -577,7 +612,9 @@ class Estimate:
     """What a run will take, estimated before its particles are built.
 
     fluid, walls : particle counts;  cells : of the neighbour grid;  memory : peak bytes;
-    steps : time steps to the end time;  seconds : wall time at ``RATE_PER_THREAD``·threads."""
+    steps : time steps to the end time;  seconds : wall time at ``RATE_PER_THREAD``·threads;
+    compile_seconds : compiling the kernels first where Numba's cache does not hold them
+    (``COMPILE_SECONDS``), else 0."""
 
     fluid: int
     walls: int
@@ -585,6 +622,7 @@ class Estimate:
     memory: float
     steps: int
     seconds: float
+    compile_seconds: float = 0.0
 
     @property
     def particles(self) -> int:
@@ -594,7 +632,9 @@ class Estimate:
         """One line for the terminal."""
         return (f"~{_count(self.particles)} particles ({_count(self.fluid)} fluid + {_count(self.walls)} wall), "
                 f"~{_bytes(self.memory)} of memory, ~{_count(self.steps)} steps, ~{_duration(self.seconds)} on "
-                f"{threads} thread{'s' if threads != 1 else ''}")
+                f"{threads} thread{'s' if threads != 1 else ''}"
+                + (f" + ~{_duration(self.compile_seconds)} compiling the kernels first (not in Numba's cache yet)"
+                   if self.compile_seconds else ""))
 
 
 def _count(n: int) -> str:
@@ -672,8 +712,9 @@ def estimate(case: Case, threads: int) -> Estimate:
     steps = case.time.end / dt
     memory = BASE_MEMORY + per_particle * n + BYTES_PER_CELL * cells
     seconds = n * steps / (rate * max(1, threads))
+    compiling = 0.0 if kernel_cache.kernels_cached(d.dim) else COMPILE_SECONDS[d.dim]
     return Estimate(int(round(fluid)), int(round(walls)), int(cells), float(memory), int(math.ceil(steps)),
-                    float(seconds))
+                    float(seconds), compiling)
 
 
 def _perimeter(polygon: np.ndarray) -> float:

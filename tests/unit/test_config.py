@@ -111,3 +111,62 @@ def test_unit_of_a_rotation_is_its_angle():
     pitch, sway = resolve_case("akyildiz-2006-pitch", []), resolve_case("kishev-2006", [])
     assert (unit_of("motion.amplitude", pitch), unit_of("motion.amplitude", sway)) == ("deg", "m")
     assert unit_of("motion.period", pitch) == "s"
+
+
+def test_fill_fraction_of_the_height():
+    """Issue 38: ``[[fill]] fraction`` as 0.3 or "30%" of the tank's inner height, resolved to a
+    depth (2D and 3D, a cylinder by its diameter); more than the whole, or two forms, refused."""
+    for given in (0.3, "30%", "30 %"):
+        case = resolve_case("hydrostatic", [("fill", [{"fraction": given}])])
+        assert case.fill[0].depth == pytest.approx(0.3 * case.tank.height) and case.fill[0].fraction is None
+    tanker = resolve_case("road-tanker", [("fill", [{"fraction": "50%"}])])
+    assert tanker.fill[0].depth == pytest.approx(0.5 * tanker.tank.height)
+    for bad, words in (("130%", "more than the whole height"), ("lots", 'percentage ("30%")'),
+                       (0.0, "greater than 0")):
+        with pytest.raises(CaseError, match=r"^fill\.0\.fraction: ") as err:
+            resolve_case("hydrostatic", [("fill", [{"fraction": bad}])])
+        assert words in str(err.value)
+    with pytest.raises(CaseError, match="give one of depth, volume, fraction .*got depth and fraction"):
+        resolve_case("hydrostatic", [("fill", [{"fraction": 0.3, "depth": 0.1}])])
+    with pytest.raises(CaseError, match=r"got depth and fraction; .*--set 'fill=\[\{fraction = 0\.3\}\]'"):
+        resolve_case("hydrostatic", ["fill.0.fraction=0.3"])  # --set adds a key beside the file's depth
+
+
+def test_a_fill_too_deep_is_told_as_a_depth():
+    """A layer deeper than the tank names its depth and the tank's height, not a block's corners."""
+    with pytest.raises(CaseError, match=r"^fill\.0\.depth: 0\.5 m is deeper than the tank \(0\.3 m high\)$"):
+        resolve_case("hydrostatic", ["fill.0.depth=0.5"])
+    with pytest.raises(CaseError, match=r"^fill\.0\.depth: 5 m is deeper than the tank \(0\.3 m high\)$"):
+        resolve_case("hydrostatic-3d", ["fill.0.depth=5.0"])
+
+
+@pytest.mark.parametrize("override,hint", [
+    ("sph.kernal=cubic_spline", "sph.kernal: unknown key (did you mean 'kernel'?)"),
+    ("fill.0.dept=0.1", "fill.0.dept: unknown key (did you mean 'depth'?)"),
+    ("tank.widht=1.0", "tank.widht: unknown key (did you mean 'width'?)"),
+    ("sph.zzz=1", "sph.zzz: unknown key (known: kernel, h_factor,"),
+])
+def test_an_unknown_key_suggests_the_closest(override, hint):
+    with pytest.raises(CaseError) as err:
+        resolve_case("hydrostatic", [override])
+    assert str(err.value).startswith(hint)
+
+
+def test_an_unknown_case_name_suggests_the_closest():
+    with pytest.raises(CaseError) as err:
+        resolve_case("kishev")
+    message = str(err.value)
+    assert "did you mean 'kishev-2006'" in message and "sloshsph cases" in message
+    assert "dam-break-lobovsky" not in message  # not every case listed
+    with pytest.raises(CaseError) as err:
+        resolve_case("zzzz")
+    assert "did you mean" not in str(err.value)
+
+
+def test_the_command_line_suggests_a_case_and_a_key():
+    result = cli("show-config", "kishev-2006-bafle-0.1")
+    assert result.returncode == 2 and "did you mean 'kishev-2006-baffle-0.1'" in result.stderr
+    result = cli("show-config", "hydrostatic", "--set", "fill.0.dpth=0.1")
+    assert result.returncode == 2 and "fill.0.dpth: unknown key (did you mean 'depth'?)" in result.stderr
+    result = cli("validate", "spheric-1O")
+    assert result.returncode == 2 and "did you mean 'spheric-10'" in result.stderr
