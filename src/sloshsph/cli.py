@@ -114,6 +114,7 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
     import numba
 
     from .api import check_memory, run
+    from .panels import panel_specs
     from .run_folder import refuse_or_clear
     from .setup import estimate
 
@@ -152,7 +153,10 @@ def run_command(case: str = typer.Argument(None, help="built-in case name or TOM
     except (CaseError, CheckpointError, OutputError) as err:
         _fail(str(err))
     summary = result.summary
-    _print_summary(summary, out, {probe.name: PROBE_UNITS[probe.type] for probe in resolved.probe})
+    units = {probe.name: PROBE_UNITS[probe.type] for probe in resolved.probe}
+    for name, _ in panel_specs(resolved):
+        units.update({name: "Pa", f"{name}_force": "N/m" if resolved.derived.dim == 2 else "N"})
+    _print_summary(summary, out, units)
     if summary["status"] == "interrupted":
         console.print(f"[bold yellow]{escape(summary['error'])}[/]; checkpoint and outputs so far written. "
                       f"Continue with: sloshsph run --resume {out}", highlight=False, soft_wrap=True)

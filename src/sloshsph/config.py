@@ -311,6 +311,10 @@ class OutputSection(_Section):
     impact_separation: float = Field(
         0.05, ge=0, description="excursions above the threshold closer than this [s] are one impact")
     forces: bool = Field(True, description="write forces.csv: force and moment of the fluid on the tank and each baffle")
+    wall_panels: bool = Field(False, description="a panel on each wall of the tank: 2D each edge of the outline "
+                              "(wall0, wall1, … counter-clockwise from its first vertex), 3D box the six faces "
+                              "(floor, roof, wall_x0, wall_x1, wall_y0, wall_y1): their mean pressure and "
+                              "normal force in probes.csv")
     max_density_ratio: float = Field(
         1.5, gt=1, description="stop as blown up when any density leaves [ρ0/r, ρ0·r] [-]")
     max_leaked_fraction: float = Field(
@@ -369,6 +373,14 @@ class Probe(_Section):
         if self.low_pass and self.type not in PRESSURE_PROBES:
             raise ValueError("low_pass is a pressure transducer's bandwidth")
         return self
+
+
+class Panel(_Section):
+    name: str = Field(..., description="column name in probes.csv: the panel's mean pressure [Pa]; <name>_force "
+                      "its normal force [N; 2D: N/m]")
+    points: list[Point] = Field(..., min_length=2, description="2D: the segment's two ends [[x0, y0], [x1, y1]] "
+                                "on a wall; 3D: the corners of a rectangle or polygon on a wall face, in order "
+                                "[[x, y, z], …], in the tank frame [m]")
 
 
 class MotionSegment(_Section):
@@ -502,6 +514,7 @@ class Case(_Section):
     sph: SphSection = Field(default_factory=SphSection)
     output: OutputSection = Field(default_factory=OutputSection)
     probe: list[Probe] = Field(default_factory=list)
+    panel: list[Panel] = Field(default_factory=list)
 
 
 def _one_of(value: str, registry: dict) -> str:

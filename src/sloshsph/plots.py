@@ -14,6 +14,7 @@ import numpy as np  # noqa: E402
 from .analytic import natural_frequency  # noqa: E402
 from .config import PRESSURE_PROBES, PROBE_UNITS as UNITS  # noqa: E402
 from .config import unit_of  # noqa: E402
+from .panels import pressure_columns  # noqa: E402
 from .frames import Kinematics, transform  # noqa: E402
 from .io import read_probes_csv, read_snapshots  # noqa: E402
 from .probes import impacts  # noqa: E402
@@ -328,6 +329,12 @@ def plot_probes(path: Path, probes: dict[str, np.ndarray], case, references: dic
     kinds = {}
     for probe in case.probe:
         kinds.setdefault(probe.type, []).append(probe.name)
+    panels = [name for name in pressure_columns(case) if name not in {p.name for p in case.probe}]
+    if panels:  # the panels' mean pressures, then their normal forces
+        kinds["panel"] = panels
+        kinds["panel_force"] = [f"{name}_force" for name in panels]
+    units = {**UNITS, "panel": "Pa", "panel_force": "N/m" if case.derived.dim == 2 else "N"}
+    labels = {"panel": "panel mean pressure", "panel_force": "panel normal force"}
     if not kinds:
         return
     fig, axes = plt.subplots(len(kinds), 1, figsize=(8, 2.8 * len(kinds)), squeeze=False,
@@ -349,12 +356,12 @@ def plot_probes(path: Path, probes: dict[str, np.ndarray], case, references: dic
                 rt, rv, label = references[name]
                 ax.plot(rt, rv, "--", lw=1.6, color=line.get_color(), alpha=0.8, label=label)
                 top.append(1.5 * np.max(rv))
-        if kind in PRESSURE_PROBES and top and max(top) > 0:
+        if (kind in PRESSURE_PROBES or kind == "panel") and top and max(top) > 0:
             # isolated acoustic spikes would flatten everything else: clip, and say so
             ax.set_ylim(top=max(top))
             ax.text(0.01, 0.97, "y-axis clipped at 1.3× the 99.9th percentile; ▼ impact peaks (Pa)",
                     transform=ax.transAxes, fontsize=7, va="top", color="0.4")
-        ax.set_ylabel(f"{kind} [{UNITS[kind]}]")
+        ax.set_ylabel(f"{labels.get(kind, kind)} [{units[kind]}]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="best")
     axes[-1, 0].set_xlabel("time [s]")
@@ -434,6 +441,7 @@ def _comparison_panel(ax, runs: list, probe: str, peaks: dict, quantity: str, un
 # --------------------------------------------------------------------------------------------
 # parameter studies (sloshsph sweep)
 STUDY_UNITS = {"peak": "Pa", "impulse": "Pa·s", "max_elevation": "m", "max_rise": "m", "max_force": "N/m",
+               "peak_panel": "Pa", "max_dynamic_force": "N/m",
                "wall_seconds": "s", "leaked_particles": "", "spilled_particles": "", "steps": "",
                "particles": "", "max_sway": "m", "max_heave": "m", "max_roll": "deg", "damping_ratio": "-",
                "max_surge": "m", "max_pitch": "deg", "max_yaw": "deg"}
@@ -683,7 +691,7 @@ def write_run_plots(out: Path, case, probe_data: dict, events: dict | None = Non
         draw(out / "particles.png", snapshots, case, outline)
         draw(out / "velocity.png", snapshots, case, outline, field="speed")
         written += [out / "particles.png", out / "velocity.png"]
-    if case.probe:
+    if case.probe or pressure_columns(case):
         plot_probes(out / "probes.png", probe_data, case, probe_references(case), events)
         written.append(out / "probes.png")
     if motion is not None and plot_motion(out / "motion.png", motion, case):
@@ -695,7 +703,7 @@ def redraw(out: Path, case) -> list[Path]:
     """The figures of a run folder from its files (``sloshsph plot``)."""
     probe_data = read_probes_csv(out / "probes.csv") if (out / "probes.csv").is_file() else {"time": np.zeros(0)}
     threshold = case.derived.impact_threshold
-    events = {p.name: impacts(probe_data["time"], probe_data[p.name], threshold, case.output.impact_separation)
-              for p in case.probe if p.type in PRESSURE_PROBES and p.name in probe_data}
+    events = {name: impacts(probe_data["time"], probe_data[name], threshold, case.output.impact_separation)
+              for name in pressure_columns(case) if name in probe_data}
     motion = read_probes_csv(out / "motion.csv") if (out / "motion.csv").is_file() else None
     return write_run_plots(out, case, probe_data, events, motion)

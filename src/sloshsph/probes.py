@@ -26,7 +26,8 @@ from .config import PRESSURE_PROBES
 from .frames import tank_frame_point
 from .kernels import kernel_w_dw
 from .geometry3d import wall_normal
-from .setup import body_names, gauge_columns, solids
+from .panels import build_panels
+from .setup import body_names, gauge_columns, solid_shapes, solids, wall_distance
 from .neighbors import block_slice, block_slices, cell_index
 from .state import FLUID
 from .vectors import row, vadd, vdiv, vdot, vscale, vsub
@@ -166,6 +167,39 @@ class ProbeSet:
         self.filtered = np.array([k for k, p in enumerate(pressure) if p.low_pass > 0.0], int)
         self.tau = np.array([1.0 / (2.0 * math.pi * pressure[k].low_pass) for k in self.filtered])
         self.reading = np.full(len(self.filtered), np.nan)  # nan: not started (takes the first value)
+        # wall panels (sloshsph.panels): their points, where each starts, their sizes; two columns each
+        panels = build_panels(case, solid_shapes(case), wall_distance)
+        self.panel_names = [name for name, _ in panels]
+        self.panel_points_tank = np.concatenate([pp.points for _, pp in panels]) if panels else \
+            np.zeros((0, self.dim))
+        # each point's foot on the wall (one smoothing length back along the panel's normal)
+        self.panel_feet_tank = np.concatenate([pp.points - case.derived.h * pp.normal for _, pp in panels]) \
+            if panels else np.zeros((0, self.dim))
+        self.panel_starts = np.cumsum([0] + [len(pp.points) for _, pp in panels])[:-1]
+        self.panel_sizes = np.array([pp.size for _, pp in panels], float)
+        self._panel_p = np.zeros(len(self.panel_points_tank))
+        for name in self.panel_names:
+            self.names += [name, f"{name}_force"]
+            self.kinds += ["panel", "panel_force"]
+
+    def panel_readings(self) -> np.ndarray:
+        """(mean pressure [Pa], normal force [N; 2D N/m]) of every panel now, flat in column order."""
+        if not self.panel_names:
+            return np.zeros(0)
+        e = self.engine
+        s = e.particles
+        g = e.grid
+        lab = np.ascontiguousarray(e.to_lab_frame(self.panel_points_tank))
+        sample_pressures(lab, s.x, s.p, s.m, s.rho, s.h, s.kind, g.cell_start, g.order, g.origin, 1.0 / g.size,
+                         g.counts, g.reach, e.kernel.kid, e.kernel.support, self._panel_p)
+        # to the wall: p_w = p + ρ0 (g − a)·(x_w − x), the hydrostatic part of the pressure's
+        # gradient in the accelerating tank (as Adami et al. 2012 extrapolate to wall particles)
+        k = e.kin
+        drive = np.asarray(e.gravity, float) - (np.asarray(k.da, float) if k is not None else 0.0)
+        rise = (e.to_lab_frame(self.panel_feet_tank) - lab) @ drive
+        wall = np.where(self._panel_p != 0.0, self._panel_p + e.params.rho0 * rise, 0.0)
+        mean = np.add.reduceat(wall, self.panel_starts) / np.diff([*self.panel_starts, len(wall)])
+        return np.column_stack([mean, mean * self.panel_sizes]).ravel()
 
     def _pressures(self) -> np.ndarray:
         """The (face-averaged) pressure of every pressure probe now."""
@@ -218,7 +252,7 @@ class ProbeSet:
                     else:
                         front = float(fluid_front(s.x, s.kind, *e.frame()))
                 values.append(front)
-            else:
+            elif kind == "elevation":
                 plan = [self.elevation_x[k_elev]] + ([self.elevation_y[k_elev]] if self.dim == 3 else [])
                 column = self.columns[k_elev]
                 k_elev += 1
@@ -227,6 +261,7 @@ class ProbeSet:
                 top = tuple(float(v) for v in e.to_lab_frame(np.array([[*plan, upper]]))[0])
                 values.append(lower + float(surface_height(bottom, top, column.samples, column.first, column.below,
                                                            column.full, *args)))
+        values.extend(float(v) for v in self.panel_readings())
         return values
 
     def _wet_below(self, k: int) -> bool:

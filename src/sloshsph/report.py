@@ -38,6 +38,9 @@ def write_report(out: Path) -> Path:
     except tomllib.TOMLDecodeError:
         options = {}
     units = {p.get("name"): PROBE_UNITS.get(p.get("type"), "") for p in options.get("probe", [])}
+    force_unit = "N" if len((options.get("panel") or [{}])[0].get("points", [[0, 0]])[0]) == 3 else "N/m"
+    for panel in options.get("panel", []):
+        units.update({panel.get("name"): "Pa", f"{panel.get('name')}_force": force_unit})
     info = options.get("case", {})
     esc = html.escape
     rows = [("case", summary.get("case")), ("status", summary.get("status")),

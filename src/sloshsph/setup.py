@@ -175,6 +175,19 @@ def check_wall_probes(case) -> None:
                             'give a point on the wall, or type = "point_pressure" for the pressure in the liquid')
 
 
+def check_panels(case) -> None:
+    """The panels (:mod:`sloshsph.panels`) lie on walls and can be read, and their columns
+    (``<name>``, ``<name>_force``) are not the names of probes or of each other."""
+    from .panels import build_panels
+
+    columns = [p.name for p in case.probe]
+    for name, _ in build_panels(case, solid_shapes(case), wall_distance):
+        for column in (name, f"{name}_force"):
+            if column in columns:
+                raise CaseError(f"panel: the column {column!r} is taken by a probe or another panel; rename one")
+            columns.append(column)
+
+
 def derive(case: config.Case) -> Parameters:
     """The :class:`Parameters` of a case (a :class:`~sloshsph.errors.CaseError` where they
     cannot be derived, e.g. no sound speed without gravity or lid motion)."""
@@ -374,6 +387,7 @@ def check_geometry(case: Case) -> None:
         check_openings(case, index, baffle)
     gauge_columns(case)
     check_wall_probes(case)
+    check_panels(case)
     check_time_and_motion(case)
 
 
@@ -485,6 +499,7 @@ def check_geometry_3d(case: Case, tank) -> None:
         raise CaseError("probe: probe names must be unique")
     gauge_columns(case)
     check_wall_probes(case)
+    check_panels(case)
 
 
 def check_time_and_motion(case: Case) -> None:

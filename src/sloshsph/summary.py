@@ -7,6 +7,7 @@ weakly-compressible start rings), which the summary states."""
 
 from __future__ import annotations
 
+import math
 import platform
 
 import numba
@@ -14,7 +15,8 @@ import numpy as np
 
 from . import __version__
 from .analytic import damping_ratio
-from .config import PRESSURE_PROBES
+from .panels import max_dynamic_force, pressure_columns
+from .setup import body_names
 from .probes import impacts
 from .simulation import motion_columns
 
@@ -78,10 +80,10 @@ def impact_events(case, probe_data: dict) -> dict[str, list[dict]]:
     """Every pressure transducer's impacts (:func:`sloshsph.probes.impacts`) whose peak comes
     at or after ``output.loads_from`` (the start-up's acoustic ringing is not an impact)."""
     start = case.derived.loads_from
-    return {probe.name: [ev for ev in impacts(probe_data["time"], probe_data[probe.name],
-                                              case.derived.impact_threshold, case.output.impact_separation)
-                         if ev["time"] >= start - 1e-12]
-            for probe in case.probe if probe.type in PRESSURE_PROBES and probe.name in probe_data}
+    return {name: [ev for ev in impacts(probe_data["time"], probe_data[name], case.derived.impact_threshold,
+                                        case.output.impact_separation)
+                   if ev["time"] >= start - 1e-12]
+            for name in pressure_columns(case) if name in probe_data}
 
 
 def run_warnings(sim) -> list[str]:
@@ -152,4 +154,6 @@ def summarize(sim, events: dict, checkpoint=NO_CHECKPOINT) -> dict:
         keep = forces["time"] >= loads_from - 1e-12
         summary["force_max"] = {name: float(np.max(np.abs(forces[name][keep]))) if keep.any() else None
                                 for name in sim.parts.forces.names}
+        dynamic = {body: max_dynamic_force(forces, body, loads_from, loads_from) for body in body_names(case)}
+        summary["max_dynamic_force"] = {body: (None if math.isnan(v) else v) for body, v in dynamic.items()}
     return summary

@@ -40,6 +40,9 @@ column name picks one):
   still water) [m], the response a resonance map compares across fill depths;
 * ``max_force.<body>`` — largest |F| = sqrt(Fx² + Fy²) of the fluid on the tank or a baffle
   (``tank``, ``baffle0`` …) [N/m];
+* ``max_dynamic_force.<body>`` — largest |F − F_rest|, F_rest the body's mean force over the
+  still start (before ``loads_from``): the load less the liquid's weight at rest [N/m];
+* ``peak_panel.<panel>`` — largest mean pressure over a ``[[panel]]`` [Pa];
 * ``leaked_particles``, ``spilled_particles``, ``wall_seconds``, ``steps``, ``particles``.
 
 A run's result does not depend on its Numba thread count, and its time loop always runs
@@ -72,6 +75,7 @@ import numpy as np
 
 from .api import run as run_case
 from .config import PRESSURE_PROBES, load_case_dict, set_path
+from .panels import max_dynamic_force, panel_specs
 from .errors import CaseError, RunFailed, StudyError
 from .io import atomic_write_text
 from .plots import plot_study
@@ -79,7 +83,7 @@ from .setup import body_names, resolve_case
 
 
 # metric groups → how to read them from a finished run (see the module docstring)
-METRIC_GROUPS = ("peak", "impulse", "max_elevation", "max_rise", "max_force")
+METRIC_GROUPS = ("peak", "impulse", "max_elevation", "max_rise", "max_force", "peak_panel", "max_dynamic_force")
 METRIC_SCALARS = ("leaked_particles", "spilled_particles", "wall_seconds", "steps", "particles")
 # the tank's motion (motion.csv; for a structure the liquid moves, its response): the largest
 # |θ| [deg], |x|, |y| [m] over the metrics' window, and a free decay's damping ratio [-]; in 3D
@@ -255,8 +259,9 @@ def expand_metrics(requested: Any, cases: list) -> list[str]:
     if not isinstance(requested, list) or not requested or not all(isinstance(m, str) for m in requested):
         raise StudyError("study.metrics: expected a non-empty list of metric names, "
                          f"e.g. {DEFAULT_METRICS}")
-    available = {"peak": set(), "impulse": set(), "max_elevation": set(), "max_rise": set(), "max_force": set()}
+    available = {group: set() for group in METRIC_GROUPS}
     for case in cases:
+        available["peak_panel"].update(name for name, _ in panel_specs(case))
         for probe in case.probe:
             if probe.type in PRESSURE_PROBES:
                 available["peak"].add(probe.name)
@@ -266,6 +271,7 @@ def expand_metrics(requested: Any, cases: list) -> list[str]:
                 available["max_rise"].add(probe.name)
         if case.output.forces:
             available["max_force"].update(body_names(case))
+            available["max_dynamic_force"].update(body_names(case))
     ordered = {g: _ordered(cases, g, available[g]) for g in available}
     columns: list[str] = []
     for name in requested:
@@ -291,8 +297,10 @@ def _ordered(cases, group, names):
     """Probe/body names in the order of the first case that has them."""
     seen = []
     for case in cases:
-        if group == "max_force":
+        if group in ("max_force", "max_dynamic_force"):
             items = body_names(case) if case.output.forces else []
+        elif group == "peak_panel":
+            items = [name for name, _ in panel_specs(case)]
         else:
             kind = "elevation" if group in ("max_elevation", "max_rise") else "pressure"
             items = [p.name for p in case.probe if p.type == kind]
@@ -329,13 +337,15 @@ def metrics_of(result, columns: list[str], start: float = 0.0) -> dict[str, floa
         group, item = column.split(".", 1)
         value = math.nan
         series = np.asarray(result.series.get(item, []), float)
-        if group in ("peak", "max_elevation") and series.size and window.any():
+        if group in ("peak", "max_elevation", "peak_panel") and series.size and window.any():
             value = float(np.max(series[window]))
         elif group == "impulse" and item in result.events:
             events = [e for e in result.events[item] if e["time"] >= start - 1e-12]
             value = max(events, key=lambda e: e["peak"])["impulse"] if events else 0.0
         elif group == "max_rise" and series.size and window.any():
             value = float(np.max(series[window]) - series[0])
+        elif group == "max_dynamic_force" and result.force_series:
+            value = max_dynamic_force(result.force_series, item, float(s.get("loads_from") or 0.0), start)
         elif group == "max_force" and result.force_series:
             fx, fy = result.force_series.get(f"{item}_fx"), result.force_series.get(f"{item}_fy")
             fz = result.force_series.get(f"{item}_fz")  # 3D
