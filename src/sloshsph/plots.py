@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 from .analytic import natural_frequency  # noqa: E402
 from .config import PRESSURE_PROBES, PROBE_UNITS as UNITS  # noqa: E402
 from .config import unit_of  # noqa: E402
-from .panels import pressure_columns  # noqa: E402
+from .panels import panel_specs, pressure_columns  # noqa: E402
 from .frames import Kinematics, transform  # noqa: E402
 from .io import read_probes_csv, read_snapshots  # noqa: E402
 from .probes import impacts  # noqa: E402
@@ -126,11 +126,20 @@ def draw_probes(ax, case, snap: dict, axes: tuple[int, int] = (0, 1), names: boo
     the wall, each elevation gauge a dashed vertical, named (``names``) towards the tank's
     inside.  ``axes``: the coordinates drawn (3D slices: x and z, seen along y)."""
     transducers, gauges = probe_marks(case)
-    if not transducers and not gauges:
+    panels = [(name, corners) for name, corners in panel_specs(case) if name in {p.name for p in case.panel}]
+    if not transducers and not gauges and not panels:
         return
+    a, b = axes
+    for name, corners in panels:  # the user's panels (not every wall of output.wall_panels)
+        lab = _in_lab(np.vstack([corners, corners[:1]]) if len(corners) > 2 else corners, snap)
+        ax.plot(lab[:, a], lab[:, b], "-", color="tab:orange", lw=2.6, alpha=0.9, zorder=5, solid_capstyle="butt")
+        if names:
+            mid = lab[:-1].mean(axis=0) if len(corners) > 2 else lab.mean(axis=0)
+            ax.annotate(name, (mid[a], mid[b]), xytext=(3, 3), textcoords="offset points", fontsize=6.5, zorder=6,
+                        color="tab:orange", bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
+                                                  "alpha": 0.75})
     tank = case.derived.tank
     centre = 0.5 * (np.asarray(tank.lower, float) + np.asarray(tank.upper, float))
-    a, b = axes
     for name, point in transducers:
         lab = _in_lab(point[None, :], snap)[0]
         ax.plot(lab[a], lab[b], "D", ms=4.5, mfc="white", mec="k", mew=0.9, zorder=5)
@@ -152,6 +161,11 @@ def draw_probes_3d(ax, case, snap: dict) -> None:
     """:func:`draw_probes` on a 3D view: the transducers as diamonds at their 3D places, the
     gauges as dashed verticals, each named."""
     transducers, gauges = probe_marks(case)
+    for name, corners in panel_specs(case):
+        if name in {p.name for p in case.panel}:
+            lab = _in_lab(np.vstack([corners, corners[:1]]), snap)
+            ax.plot(lab[:, 0], lab[:, 1], lab[:, 2], "-", color="tab:orange", lw=2.0, zorder=5)
+            ax.text(*lab[:-1].mean(axis=0), f" {name}", fontsize=6.5, color="tab:orange", zorder=6)
     for name, point in transducers:
         lab = _in_lab(point[None, :], snap)[0]
         ax.scatter([lab[0]], [lab[1]], [lab[2]], marker="D", s=22, c="white", edgecolors="k", linewidths=0.9,
