@@ -187,11 +187,7 @@ class ProbeSet:
         if not self.panel_names:
             return np.zeros(0)
         e = self.engine
-        s = e.particles
-        g = e.grid
-        lab = np.ascontiguousarray(e.to_lab_frame(self.panel_points_tank))
-        sample_pressures(lab, s.x, s.p, s.m, s.rho, s.h, s.kind, g.cell_start, g.order, g.origin, 1.0 / g.size,
-                         g.counts, g.reach, e.kernel.kid, e.kernel.support, self._panel_p)
+        lab = self._sample_at(self.panel_points_tank, self._panel_p)
         # to the wall: p_w = p + ρ0 (g − a)·(x_w − x), the hydrostatic part of the pressure's
         # gradient in the accelerating tank (as Adami et al. 2012 extrapolate to wall particles)
         k = e.kin
@@ -203,13 +199,18 @@ class ProbeSet:
 
     def _pressures(self) -> np.ndarray:
         """The (face-averaged) pressure of every pressure probe now."""
+        self._sample_at(self.pressure_points_tank, self._pressure)
+        return self._pressure.reshape(-1, self.face_points).mean(axis=1)
+
+    def _sample_at(self, points_tank: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """The pressure (Shepard; 0 where dry) at tank-frame points into ``out``; their lab-frame places."""
         e = self.engine
         s = e.particles
         g = e.grid
-        lab = np.ascontiguousarray(e.to_lab_frame(self.pressure_points_tank))
+        lab = np.ascontiguousarray(e.to_lab_frame(points_tank))
         sample_pressures(lab, s.x, s.p, s.m, s.rho, s.h, s.kind, g.cell_start, g.order, g.origin, 1.0 / g.size,
-                         g.counts, g.reach, e.kernel.kid, e.kernel.support, self._pressure)
-        return self._pressure.reshape(-1, self.face_points).mean(axis=1)
+                         g.counts, g.reach, e.kernel.kid, e.kernel.support, out)
+        return lab
 
     def filter_step(self, dt: float) -> None:
         """Advance the transducers' first-order low-pass over a step ``dt`` [s] with the
