@@ -18,7 +18,8 @@ from sloshsph.io import read_probes_csv, read_snapshots
 from sloshsph.kernels import KERNELS
 from sloshsph.api import run
 
-TIMING = {"threads", "thread_steps", "wall_seconds", "compile_seconds", "particle_steps_per_second"}  # summary keys that vary
+# summary keys that vary: timings, and each run's own id (run-id.json)
+TIMING = {"threads", "thread_steps", "wall_seconds", "compile_seconds", "particle_steps_per_second", "run_id"}
 
 
 @pytest.mark.parametrize("name", builtin_case_names())

@@ -44,7 +44,7 @@ REFERENCE = HERE / "reference"
 STEPS = 50
 SAMPLES = 20
 TIMING = {"threads", "thread_steps", "wall_seconds", "compile_seconds", "particle_steps_per_second", "platform",
-          "versions", "version", "checkpoint"}
+          "versions", "version", "checkpoint", "run_id"}
 STATE = ("x", "v", "rho", "p", "h")
 # option variants beyond the built-in cases' own settings, so that every registry entry and
 # switch the engine has runs through the tier: "case+key=value+key=value"

@@ -201,8 +201,10 @@ def test_an_empty_tank_turning_about_two_axes_runs_through_the_engine():
     assert res.summary["max_abs_roll"] == pytest.approx(12.0, rel=1e-3)
     assert res.summary["max_abs_pitch"] == pytest.approx(8.0, rel=1e-3)
     qs, _ = _integrate(Structure(StructureOptions(**structure), "", G, dim=3), dt, 2500)
-    rows = np.rint(m["time"].to_numpy() / dt).astype(int)
-    alone = np.degrees(qs[rows][:, 3:5])
+    # the motion rows are at multiples of the probe interval, interpolated linearly between the
+    # steps either side: so is the structure stepped alone
+    steps = dt * np.arange(len(qs))
+    alone = np.degrees(np.column_stack([np.interp(m["time"].to_numpy(), steps, qs[:, k]) for k in (3, 4)]))
     assert np.ptp(alone[:, 0]) > 20.0 and np.ptp(alone[:, 1]) > 10.0  # both swung through
     assert np.max(np.abs(m[["roll", "pitch"]].to_numpy() - alone)) < 1e-7  # degrees
 
