@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.docs-installed
 
-.PHONY: demo test bench install docs clean
+.PHONY: demo test test-slow test-all bench install docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,8 +23,15 @@ demo: $(STAMP)
 	@echo "         out/demo/no-baffle/ and out/demo/baffle-0.1/ (report.html, particles.png, velocity.png, probes.png, probes.csv,"
 	@echo "         forces.csv, motion.csv, impacts.csv, summary.json, motion.png; particles.pvd for ParaView; sloshsph animate out/demo/no-baffle for a video)"
 
+# `make test`: one check per capability, ~10 min from an empty Numba cache on 2 cores;
+# `make test-slow`: the long tier (tests/conftest.py, SLOW); `make test-all`: both
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n auto --durations=15
+	$(BIN)/python -m pytest -q -n auto -m "not slow" --durations=15
+
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -q -n auto -m slow --durations=15
+
+test-all: test test-slow
 
 # the documentation site (docs/, mkdocs.yml) into site/, every warning an error
 $(DOCS_STAMP): pyproject.toml

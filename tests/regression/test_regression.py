@@ -12,6 +12,19 @@ from tests.regression.harness import STATE, differences
 ROOT = Path(__file__).resolve().parents[2]
 
 
+# `make test`'s share of the tier: the thesis' Coulomb walls in 2D (a moving tank, a baffle, a
+# dam break) and 3D, and the two modern wall treatments most used beside them
+SUBSET = ["kishev-2006", "kishev-2006-baffle-0.1", "dam-break-koshizuka", "hydrostatic-3d",
+          "kishev-2006+sph.boundary='mdbc'", "dam-break-koshizuka+sph.boundary='adami'+sph.kernel='cubic_spline'"]
+
+
+def test_a_representative_subset_reproduces_its_stored_outputs():
+    result = subprocess.run([sys.executable, "-m", "tests.regression.harness", *SUBSET], cwd=ROOT,
+                            capture_output=True, text=True, timeout=900)
+    assert result.returncode == 0, result.stdout[-6000:] + result.stderr[-3000:]
+    assert result.stdout.count("same") == len(SUBSET), result.stdout
+
+
 def test_builtin_cases_reproduce_their_stored_outputs():
     # a child process: the time loop must run kernels loaded from Numba's cache, as `sloshsph
     # run` does, not kernels this test process may have compiled itself (other tests call the
