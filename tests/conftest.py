@@ -14,6 +14,7 @@ SLOW = (
     "tests/examples/test_cases_run.py::test_builtin_case_runs_a_few_steps",  # every case (CI's bare smoke too)
     "tests/examples/test_cases_run.py::test_every_option_runs_and_stays_finite",  # compiles every variant
     "tests/examples/test_cases_run.py::test_first_run_into_an_empty_cache",  # compiles into an empty cache
+    "tests/examples/test_cases_run.py::test_cell_list_and_all_pairs_give_the_same_run",  # all_pairs: 56 s cold
     "tests/examples/test_toy_wall.py",                  # compiles a plug-in wall treatment
     "tests/examples/test_python_api.py::test_the_example_script_runs",
     "tests/examples/test_sweep.py::test_a_lost_worker_loses_no_run",  # Dask clusters
