@@ -215,24 +215,14 @@ def fluid_from_wall(m_w, rho_f, rho_w, P_f, P_w, x_fw, v_fw, v_visc_fw, F, w, r,
                     law, k, corr, f):
     """What fluid particle f receives from wall particle w: ``(a_f, dρ_f, δx_f)``.
 
-    ``x_fw`` = x_f − x_w, ``v_fw`` = v_f − v_w, ``v_visc_fw`` = v_f − (the wall's velocity in the
-    laminar term: its no-slip image where it has one).  The same terms as a fluid neighbour
-    (with the wall's pressure), no δ-SPH diffusion, plus the treatment's repulsion
-    ``s(r)·x_fw``.  The force on the wall particle is −m_f·a_f (Newton's third law).
-
-    With Riemann-solver SPH the pressure term is 2P*/(ρ_f ρ_w) with the wall particle's
-    pressure and no dissipation, P* = (p_f + p_w)/2 (the wall treatment keeps the fluid out;
-    measured: with the dissipation along the pair line the surge along the floor of
-    Lobovsky's dam break arrived 0.03 s later), and the density rate keeps the plain
-    continuity term — the solver's pressure-difference flux would carry mass through an
-    impermeable wall.  With the kernel-gradient correction the pair's pressure term uses the
-    fluid particle's L_f (``corr``, ``f`` its index).
-
-    With :class:`NoPullConstants` the pair's pressure sum is floored at zero: a wall pushes and never
-    pulls.  Measured in tld-sway-3d (5 s): with the pull, splash droplets clung to the walls
-    under a tension of −100 to −450 Pa (density 0.5–0.7 % below ρ0) and were sucked, over
-    0.5 s at a few mm/s, through the centre of a cell of the wall lattice where the four
-    particles' Coulomb forces cancel: 2 of 9 600 particles leaked."""
+    ``x_fw`` = x_f − x_w, ``v_fw`` = v_f − v_w, ``v_visc_fw`` = v_f − the wall's velocity in the
+    laminar term (its no-slip image where it has one).  The fluid pair's terms with the wall's
+    pressure and no δ-SPH diffusion, plus the treatment's repulsion ``s(r)·x_fw``; the wall
+    feels −m_f·a_f.  Riemann SPH: P* = (p_f + p_w)/2 without dissipation and the plain
+    continuity term (the solver's flux would carry mass through the wall); with the
+    kernel-gradient correction the pressure term uses L_f (``corr``, row ``f``).  With
+    :class:`NoPullConstants` the pressure sum is floored at zero: a wall pushes, never pulls
+    (droplets held by a tension leaked through the wall lattice's cell centres)."""
     grad = vscale(F, x_fw)
     vdw = vdot(v_fw, grad)
     d = continuity_rate(m_w, vdw)
