@@ -1,45 +1,17 @@
 """Time integrators as ``init``/``step`` over a documented state (the JAX-MD shape).
 
-An integrator never holds the engine.  ``init(particles)`` returns its state (a dataclass
-whose docstring lists every field with its shape); ``step(state, particles, system, t)``
-advances the particles by one step and returns Δt, calling the rate evaluation through
-``system`` — anything with
+``init(particles)`` returns the integrator's state (a dataclass listing every field and shape);
+``step(state, particles, system, t)`` advances one step and returns Δt, calling
+``system.rates(t, follow)``, ``system.time_step()`` and ``system.last_rates()``; an integrator
+never holds the engine.  ``step(..., dt=0.0)`` changes nothing: the warm-up that compiles it.
 
-* ``system.rates(t, follow) -> rates``: walls placed at time t, every rate evaluated at the
-  current particles (``rates.acc`` (N, dim), ``rates.drho`` (N,), ``rates.dx_xsph`` (N, dim) or
-  empty); the arrays in ``follow`` (the state's per-particle fields) are permuted with the
-  particles when the evaluation re-sorts them;
-* ``system.time_step() -> float``: the step allowed by the last evaluation;
-* ``system.last_rates()``: the rates of the last evaluation (the leap-frog's predictor starts
-  from them).
+* leap-frog (Liu & Liu 2003, §4.5): one rate evaluation per step;
+* symplectic predictor–corrector (position Verlet as DualSPHysics writes it): two per step.
 
-``step(..., dt=0.0)`` is a step that changes nothing (every update adds 0): the warm-up that
-compiles an integrator's kernels.
-
-Leap-frog (Liu & Liu 2003, §4.5; one rate evaluation per step), sub-steps::
-
-    predict   v^n = v^(n−½) + ½Δt_(n−1)·a^(n−1),   ρ^n likewise       (skipped at n = 0)
-    evaluate  a^n, (dρ/dt)^n at (x^n, v^n, ρ^n);  Δt_n from them
-    kick      v^(n+½) = v^(n−½) + ½(Δt_(n−1) + Δt_n)·a^n              (n = 0: v^0 + ½Δt_0·a^0)
-    drift     x^(n+1) = x^n + Δt_n·(v^(n+½) + δx_XSPH)
-
-Symplectic predictor–corrector (position Verlet in the form DualSPHysics uses; two rate
-evaluations per step), sub-steps::
-
-    evaluate  a^n at (x^n, v^n, ρ^n);  Δt from them
-    predict   x^(n+½) = x^n + ½Δt·(v^n + δx_XSPH),  v^(n+½) = v^n + ½Δt·a^n,  ρ^(n+½) = ρ^n + ½Δt·ρ̇^n
-    evaluate  a^(n+½), ρ̇^(n+½)
-    correct   v^(n+1) = v^n + Δt·a^(n+½),   ρ^(n+1) = ρ^n·(2 − ε)/(2 + ε),  ε = −(ρ̇/ρ)^(n+½)·Δt,
-              x^(n+1) = x^(n+½) + ½Δt·(v^(n+1) + δx_XSPH)
-
-Only fluid particles move under the rates; wall particles are placed by the rate evaluation
-at each stage time.  A system with a coupled motion (``system.dofs``: an object with the
-arrays ``q``, ``qd`` of its state and ``qdd``, which each rate evaluation sets, and
-``constrain(t)``, which puts back what is prescribed at the step's end, as
-:class:`sloshsph.structure.Structure`) has that state advanced by the same sub-steps, q as x and
-q' as v, so that the structure and the particles stay in step.  Walls whose treatment integrates their density (``evolve_walls``) do so
-here, kept ≥ ``density_floor``.  With variable h, ``dh/dt = −h/(d·ρ)·dρ/dt`` (Liu & Liu 2003)
-is integrated with the density.
+A coupled motion (``system.dofs``, e.g. :class:`sloshsph.structure.Structure`) is advanced by
+the same sub-steps, q as x and q' as v; walls with ``evolve_walls`` integrate their density
+here; with variable h, dh/dt = −h/(d·ρ)·dρ/dt (Liu & Liu 2003).  The sub-steps written out:
+the docs' "Design" page, "Time integrators".
 """
 
 from __future__ import annotations

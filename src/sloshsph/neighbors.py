@@ -31,32 +31,27 @@ INDEX_DTYPE = np.uint32  # particle and cell indices of the cell list: see CellG
 class CellGrid:
     """A uniform grid of square (cubic) cells in ``dim`` dimensions.
 
-    Cells are numbered with the first axis slowest: cell (c_0, …, c_{d−1}) is
-    ``(…(c_0·n_1 + c_1)·n_2 + …)·n_{d−1} + c_{d−1}`` — in 2D ``cx·ncy + cy``, column by column,
-    so that the cells of one grid column are consecutive (the pair loop's strips rely on it).
+    Cells are numbered with the first axis slowest (2D: ``cx·ncy + cy``), so the cells of one grid
+    column are consecutive, which the pair loop's strips rely on.
 
     Attributes
     ----------
     origin : (dim,) tuple of float
         Lower corner [m].
     size : float
-        Cell edge [m] (≥ the largest support radius / ``reach``).
+        Cell edge [m]: the largest support radius / ``reach``.
     counts : (dim,) tuple of int
         Number of cells along each axis.
     reach : int
-        Cells searched on each side: the cell edge is support radius / reach (reach 2
-        visits a 5 × 5 block of half-size cells, 30 % fewer candidates than 3 × 3).
+        Cells searched on each side (reach 2: a 5 × 5 block of half-size cells, fewer candidates
+        than 3 × 3).
     cell_start : (prod(counts) + 1,) int32
         Start of each cell's slice of ``order``.
     order : (N,) uint32
-        Particle indices sorted by cell.  Unsigned, so that the kernels' ``x[j]`` with
-        ``j = order[k]`` index without Numba's negative-index wraparound (a compare and a
-        select per access, which LLVM cannot remove for an index loaded from memory): the
-        rate evaluation runs 7–13 % faster than with int32 indices, with bitwise the same results
-        (benchmarks/RESULTS.md, change 16).
+        Particle indices sorted by cell; unsigned so that Numba indexes without its
+        negative-index wraparound (see the docs' performance page).
     cell_of : (N,) uint32
-        Cell index of each particle (unsigned for the same reason: the binning's counting sort
-        indexes ``cell_start`` with it, 23 % faster).
+        Cell index of each particle (unsigned for the same reason).
     """
 
     origin: tuple

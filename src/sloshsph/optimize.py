@@ -2,22 +2,21 @@
 metrics, with Optuna's ask-and-tell interface (Akiba et al. 2019), trials spread over the same
 Dask cluster as :mod:`sloshsph.sweep` and run by its :func:`~sloshsph.sweep.run_one`.
 
-A design file (beside the study file format)::
+A design file::
 
     [design]
     base = "kishev-2006"               # built-in case or case file (relative to the design file)
-    description = "…"                  # optional; name = … (default: the file's name)
-    minimize = ["peak.left_20mm", "max_force.baffle0"]   # one or more objectives (study metrics)
+    minimize = ["peak.left_20mm", "max_force.baffle0"]   # objectives: study metric columns
     maximize = []                      # optional, objectives to maximise
     constraints = ["max_force.baffle0 <= 40", "baffle.0.x + baffle.0.height <= 0.6"]
-    metrics = ["max_elevation"]        # optional, further metric columns recorded in trials.csv
-    metrics_from = 1.0                 # as in [study]: probe and force metrics over t ≥ 1 s
-    trials = 24                        # the budget: trials run (--trials overrides it)
+    metrics = ["max_elevation"]        # optional, further columns of trials.csv
+    metrics_from = 1.0                 # as in [study]: metrics over t ≥ 1 s
+    trials = 24                        # the budget (--trials overrides it)
     wall_time = "2h"                   # optional: no trial starts later ("90min", "45s", seconds)
-    seed = 0                           # the sampler's seed (default 0: a design is reproducible)
-    sampler = "tpe"                    # tpe | nsga2 | gp | random (default: tpe, nsga2 for several objectives)
-    population = 8                     # nsga2: trials per generation (default: budget / 4, 4 … 50)
-    runner = "package.module:function" # optional: a custom evaluator instead of the simulation
+    seed = 0                           # the sampler's seed (default 0)
+    sampler = "tpe"                    # tpe | nsga2 | gp | random (default tpe; nsga2 for several)
+    population = 8                     # nsga2: trials per generation (default budget / 4, 4 … 50)
+    runner = "package.module:function" # optional: f(case, folder) -> {metric: value} instead
 
     [design.parameters]                # the search space: case keys as --set takes them
     "baffle.0.height" = {low = 0.02, high = 0.2}                # float, uniform
@@ -27,69 +26,21 @@ A design file (beside the study file format)::
     "baffle.0.shape" = ["vertical", "arrow", "perforated"]      # categorical
 
     [design.set]                       # fixed overrides of every trial, as [study.set]
-    baffle = [{shape = "vertical", x = 0.3, height = 0.1, thickness = 0.006}]
 
-Objectives and constraint names are the study's metric columns (:func:`~sloshsph.sweep.
-expand_metrics`: ``peak.<probe>``, ``max_force.<body>``, ``wall_seconds`` …; a group such as
-``peak`` names several columns and is refused as an objective).  A constraint is ``TERMS OP
-NUMBER`` with OP one of ``<= >= < >`` and TERMS metric columns or numeric parameters, each with
-an optional factor, joined by `` + `` / `` - `` (spaces around the sign): ``2 * baffle.0.height
-- baffle.0.x <= 0``.  One on parameters only is checked before a trial runs.
+A constraint is ``TERMS OP NUMBER`` (OP one of ``<= >= < >``; terms metric columns or numeric
+parameters with optional factors, joined by `` + `` / `` - ``); one on parameters only is
+checked before the trial runs.  A trial ends ``completed``, ``infeasible``, ``failed``,
+``refused``, ``duplicate`` or ``interrupted``.  OUT holds ``journal.log`` (Optuna's
+JournalStorage: ``--resume`` continues it), ``runs/trial-NNNN/``, ``trials.csv``, ``best.toml``,
+``history.png``, ``pareto.png``, ``importances.png``, ``report.html`` and ``design.json``.  What
+each status and output means, and how resuming works: the docs' "Design optimisation" page.
 
-Every trial ends as one of:
-
-* ``completed`` — the run finished and meets the constraints;
-* ``infeasible`` — it finished but violates a metric constraint (its values are told to the
-  sampler with the violation, as Optuna's constrained TPE/NSGA-II take them);
-* ``failed`` — the run failed (a blow-up, any error, a NaN objective): recorded with its error,
-  told to Optuna as failed; the search goes on;
-* ``refused`` — its case was refused by the case checks (e.g. a baffle outside the tank, an
-  unknown shape) or it violates a constraint on parameters: recorded with the error, not run,
-  and not counted in the budget (at most ``max(100, 10 × trials)`` refusals in a call);
-* ``duplicate`` — its parameters are a finished trial's (NSGA-II's children repeat their
-  parents at times): told that trial's result, not run, not counted in the budget (its
-  ``error`` names the twin; counted with the refused ones against their bound);
-* ``interrupted`` — stopped by Ctrl-C / SIGTERM or a killed command; its parameters are
-  enqueued once again, so ``--resume`` runs them first.
-
-The study lives in ``OUT/journal.log`` (Optuna's JournalStorage, file backend): ``--resume``
-continues it, and a killed command loses at most the trials in flight (those it left RUNNING
-are marked failed on resume and their parameters re-enqueued; one whose run finished on its
-worker meanwhile is taken from its ``run.json``).  The sampler is seeded with ``seed`` plus the
-trials already in the journal, so a resumed design does not draw its first points again.  With
-``--serial`` or one worker a design gives the same trials on every run; with several workers
-the order in which results return decides what TPE proposes after its first (random) trials.
-
-Outputs in OUT: ``runs/trial-NNNN/`` (each trial's run folder as ``sweep`` writes it, with
-``run.json``); ``trials.csv`` (+ ``trials.parquet`` with pyarrow): one row per trial — ``trial``,
-one column per parameter (named by its key), the metric columns, ``status``, ``error`` —
-rewritten after every finished trial; ``best.toml``: the best trial's complete case (for
-several objectives the Pareto trial nearest the ideal point, each objective scaled to the
-front's range), which ``sloshsph run OUT/best.toml`` runs; ``history.png`` (one objective: each
-trial's value and the best so far), ``pareto.png`` (two objectives: the trials, the Pareto
-front labelled by trial number, the chosen design), ``importances.png`` (Optuna's parameter
-importances, by its default evaluator — PED-ANOVA, Watanabe et al. 2023, in Optuna 5 — with two
-or more parameters and five completed trials);
-``report.html``; ``design.json``.
-
-Samplers: TPE, the tree-structured Parzen estimator (Bergstra et al. 2011), for one objective
-and, as MOTPE, several; NSGA-II (Deb et al. 2002) for several objectives by default; Optuna's
-Gaussian-process sampler (``sampler = "gp"``) needs PyTorch, which sloshsph does not install.
-
-The ``runner`` hook — for tests and custom evaluators — names a function
-``f(case: dict, folder: Path) -> {metric: value}`` called with the trial's case (the merged
-case dict, after the case checks) and its run folder, instead of running the simulation; its
-metric names are free (objectives are not checked against the case then).  The module is
-imported on the workers too: from the installed packages, the design file's folder or the
-current folder.
-
-References: T. Akiba, S. Sano, T. Yanase, T. Ohta, M. Koyama (2019) Optuna: a next-generation
-hyperparameter optimization framework, KDD '19, 2623–2631.  J. Bergstra, R. Bardenet,
-Y. Bengio, B. Kégl (2011) Algorithms for hyper-parameter optimization, NeurIPS 24.  K. Deb,
-A. Pratap, S. Agarwal, T. Meyarivan (2002) A fast and elitist multiobjective genetic
-algorithm: NSGA-II, IEEE Trans. Evol. Comput. 6(2):182–197.  S. Watanabe, A. Bansal, F. Hutter
-(2023) PED-ANOVA: efficiently quantifying hyperparameter importance in arbitrary subspaces,
-IJCAI '23, 4389–4396.
+Samplers: TPE (Bergstra et al. 2011; MOTPE for several objectives), NSGA-II (Deb et al. 2002),
+Optuna's Gaussian process (``gp``, needs PyTorch, not installed); importances by PED-ANOVA
+(Watanabe et al. 2023).  References: Akiba, Sano, Yanase, Ohta, Koyama (2019) KDD '19,
+2623–2631; Bergstra, Bardenet, Bengio, Kégl (2011) NeurIPS 24; Deb, Pratap, Agarwal, Meyarivan
+(2002) IEEE Trans. Evol. Comput. 6(2):182–197; Watanabe, Bansal, Hutter (2023) IJCAI '23,
+4389–4396.
 """
 
 from __future__ import annotations

@@ -2,90 +2,17 @@
 drive (``[motion] type = "structure"``), for tuned liquid dampers, anti-roll tanks and tanks on
 suspensions.
 
-In 2D the structure has up to three degrees of freedom, q = (x, y, θ): sway x and heave y of
-the tank-frame origin [m], roll θ about the pivot ``motion.pivot`` [rad, counter-clockwise
-positive, as every motion of :mod:`sloshsph.motion`].  In 3D it has up to six, named as the
-prescribed ``six_dof`` motion names them (z up): q = (x, y, z, φ, θ, ψ), surge x, sway y and
-heave z [m], and roll φ about x, pitch θ about y and yaw ψ about z through the pivot [rad,
-right-handed: a positive pitch lowers the +x end; composed as :mod:`sloshsph.frames` states,
-R = Rz(ψ)·Ry(θ)·Rx(φ)].  With one rotation its axis stays fixed and its equation is the 2D
-roll's about that axis.  With two or three the tank turns as one rigid body about the pivot
-(below, "Turning about two or three axes").  ``width`` is 2D only: a 3D tank's loads are its
-own, in N and N·m.  Moving masses ride on a structure with one rotation.  Each DOF that the
-case gives
-(``[motion.structure.sway]``, ``.heave``, ``.roll``) obeys a one-degree-of-freedom equation
-with the liquid's load as the coupling (the structure's own mass is lumped at the pivot: the
-DOFs are coupled through the liquid and, for roll, through the moving masses)::
-
-    M·q'' = − k·(q − b) − c·(q' − b') − f·sgn(q' − b') + L(t) + W·Q + G
-
-    q, M    sway/heave: displacement [m], mass ``mass`` [kg];
-            roll: angle [rad], inertia about the pivot I0 + Σ m_k·ξ_k² [kg·m²]
-    k, c    linear stiffness (spring, torsional spring) and damping (``stiffness``, ``damping``)
-    f       dry (Coulomb) friction, force or moment (``friction``); sgn(0) = 0
-    b(t)    base motion (``base``: the spring and damper's far end follows it, e.g. a ground
-            motion record; zero without one)
-    L(t)    external force or moment law (``load``)
-    Q       the liquid's force Fx, Fy or moment Mz about the pivot (where it is now) on the tank
-            and every baffle fixed to it, per metre of depth in 2D (the pair terms' reaction,
-            as ``forces.csv``), times the tank's depth W (``structure.width``) [m]; in 3D the
-            force component along the DOF or the moment about its axis, W = 1
-    G       sway (3D: surge, sway): 0.
-            heave: the liquid's weight m_liquid·g (the springs carry the structure and the
-            liquid at rest: y, 3D z, is measured from that static equilibrium).
-            roll: g·S_G·sin θ − Σ_k m_k·g·ξ_k·cos θ − 2·Σ_k m_k·ξ_k·ξ_k'·θ'
-            with S_G the static moment of the structure's own weight about the pivot [kg·m]
-            (``static_moment``; negative when its centre of gravity is below the pivot: a
-            pendulum, restoring; positive above it: an inverted pendulum), and the moving
-            masses m_k sliding on a rail along the tank's x axis through the pivot at ξ_k(t).
-            3D roll and pitch: g·S_G·sin θ (the weight M·g at the height S_G/M above the pivot
-            turned by θ about a horizontal axis has the moment M·g·(S_G/M)·sin θ about it, of
-            the rotation's sign); yaw: 0 (no static moment about the vertical).  3D moving
-            masses ride on a rail through the pivot across the rotation's axis: along the
-            tank's y for roll (a mass at ξ rises by ξ·sin φ: − Σ m_k·g·ξ_k·cos φ, as in 2D),
-            along x for pitch and yaw (a positive pitch lowers +x: + Σ m_k·g·ξ_k·cos θ; yaw:
-            no weight term); the inertia and the 2·m·ξ·ξ'·θ' term as in 2D.
-
-Turning about two or three axes (3D).  The rotations are then not independent: the tank is one
-rigid body, its principal axes of inertia the tank's x, y, z through the pivot, with the
-moments of inertia I_b = diag(I_x, I_y, I_z) — each rotational DOF's ``inertia`` and, with two
-rotations, ``held_inertia`` about the third axis (held at 0, it enters the others' equations
-once the tank has turned: a rolled tank's inertia about the pitch axis is
-I_y·cos²φ + I_z·sin²φ).  With the Euler angles q_r = (φ, θ, ψ) as generalised coordinates,
-ω = J(q_r)·q_r' (J's columns the axes the angles turn about, :func:`sloshsph.frames.euler_axes`)
-and the inertia in the laboratory frame I = R·I_b·Rᵀ, Euler's equations d(I·ω)/dt = M projected
-on the free angles' axes (Lagrange's equations of T = ½ ωᵀ·I·ω; Goldstein, Classical Mechanics,
-ch. 4–5) give, for the free angles A::
-
-    (J_Aᵀ·I·J_A)·q_A'' = J_Aᵀ·M − J_Aᵀ·(I·J'·q' + ω × I·ω) + Q_A
-
-    M       the liquid's moment (Mx, My, Mz) about the pivot on the tank and its baffles
-    J'·q'   the part of dω/dt that the rates alone give (dω/dt = J·q'' + J'·q')
-    Q_A     each angle's own terms of the equation above, as generalised forces: springs,
-            dampers, friction, the ``load`` law and the weight's −∂V/∂q with
-            V = g·S_G·(R₃₃ − 1), R₃₃ = cos θ·cos φ (the centre of gravity S_G/M above the pivot
-            along the tank's z): g·S_G·cos θ·sin φ on roll, g·S_G·sin θ·cos φ on pitch.  One
-            centre of gravity: the rotations given a static moment share it.
-
-With one angle free this is its own equation above, M's component along the fixed axis.  A
-held angle (``release`` not yet reached) is not free: its hold's rate enters ω and J'·q'.
-
-The roll equation with one moving mass is the analytical model of SPHERIC benchmark 9
-(Souto-Iglesias & Botia-Vera; Bulian, Souto-Iglesias, Delorme & Botia-Vera 2010, J. Hydraulic
-Res. 48: 28–39), (I0 + mξ²)θ'' + 2mξξ'θ' − g·S_G·sin θ + m·g·ξ·cos θ = Q − K_df·sgn θ' − B_φ·θ';
-the sway equation is the mass–spring–damper of a TLD on a structure (Marsh et al. 2007, the
-thesis' section 3.3), the inverted pendulum its S_G > 0 form.
-
-The structure's state (q, q') is integrated by the particles' own scheme in the same sub-steps
-(:mod:`sloshsph.integrators`): at every rate evaluation the walls are placed where the state
-puts them, the liquid's load on them is summed and :meth:`Structure.respond` gives q''.  The
-walls' acceleration that a pressure extrapolation reads is that of the previous evaluation
-(q'' depends on the loads of the evaluation itself).
-
-A DOF may be held before it is released (``release`` [s]): it is turned at a constant rate
-from 0 to ``initial`` over ``approach`` [s], held there, and let go at ``release`` from rest
-(Marsh et al. 2007's free-decay tests).  Without ``release`` it starts free at ``initial`` with
-``initial_velocity``.
+Each DOF q (2D: sway x, heave y, roll θ about ``motion.pivot``; 3D: the six of ``six_dof``)
+obeys ``M·q'' = − k·(q − b) − c·(q' − b') − f·sgn(q' − b') + L(t) + W·Q + G``: spring, damper,
+dry friction, base motion b, load law L, the liquid's force or moment Q times the tank's depth
+W (2D), and gravity G (the structure's static moment and moving masses for roll).  The roll
+equation with a moving mass is SPHERIC benchmark 9's model (Bulian et al. 2010); the sway
+equation the TLD's mass–spring–damper (Marsh et al. 2007).  With two or three rotations in 3D
+the tank turns as one rigid body: Euler's equations projected on the free Euler angles
+(Lagrange's equations; Goldstein, Classical Mechanics, ch. 4–5).  The state (q, q') is
+integrated in the particles' own sub-steps (:mod:`sloshsph.integrators`), and
+:meth:`Structure.respond` gives q'' from the loads of each rate evaluation.  Every term, unit
+and sign: the docs' "Structures and TLDs" page, "The equations of motion".
 """
 
 from __future__ import annotations

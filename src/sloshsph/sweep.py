@@ -18,16 +18,14 @@ A study file::
     [study.set]                      # fixed overrides of every run
     "time.end" = 4.0
 
-``metrics_from = 1.0`` in ``[study]`` takes the probe and force metrics over t ≥ 1 s only (the
-start-up of a weakly-compressible run rings acoustically for ~0.1 s, and that spike can be the
-largest pressure of a gently sloshing tank).
+``metrics_from = 1.0`` in ``[study]`` takes the probe and force metrics over t ≥ 1 s only (a
+weakly-compressible start rings acoustically for ~0.1 s, and that spike can be the largest
+pressure of a gently sloshing tank).
 
-Every run writes its own folder ``OUT/runs/run-NNNN`` (as ``sloshsph run`` does) and, last,
-``run.json`` there (its parameters, status and metrics); a run is complete when that file says
-so, which is what ``--resume`` checks.  ``OUT/results.csv`` (and ``results.parquet`` when
-pyarrow is installed) has one row per run: ``run``, one column per varied key (named by the
-key), one per metric column, ``status`` and ``error``; it is rewritten after every finished run,
-so an interrupted study leaves a complete table of what was done.
+Each run writes ``OUT/runs/run-NNNN`` (as ``sloshsph run`` does) and, last, its ``run.json``
+(parameters, status, metrics), which is what ``--resume`` checks.  ``OUT/results.csv`` (and
+``results.parquet`` with pyarrow): one row per run — ``run``, one column per varied key, the
+metric columns, ``status``, ``error`` — rewritten after every finished run.
 
 Metrics (a group name expands to one column per probe or body, ``peak`` → ``peak.P1`` …; a
 column name picks one):
@@ -46,10 +44,8 @@ column name picks one):
 * ``leaked_particles``, ``spilled_particles``, ``wall_seconds``, ``steps``, ``particles``.
 
 A run's result does not depend on its Numba thread count, and its time loop always runs
-kernels loaded from Numba's cache (see :func:`sloshsph.simulation._ready`), so a study gives
-what ``sloshsph run`` gives for each of its runs, to the last bit (a two-run study of Kishev's
-tank into an empty cache: probes.csv, forces.csv and summary.json of a run and of its
-``sloshsph run OUT/config.toml`` identical).
+kernels loaded from Numba's cache (:func:`sloshsph.simulation._ready`), so each run of a study
+gives what ``sloshsph run`` gives, to the last bit.
 """
 
 from __future__ import annotations

@@ -1,45 +1,14 @@
-"""Modified dynamic boundary conditions, mDBC (English, Domínguez, Vacondio, Crespo, Stansby,
-Lind, Chiapponi & Gómez-Gesteira 2022, Comp. Part. Mech. 9:1–15; DualSPHysics 5).
+"""Modified dynamic boundary conditions, mDBC (English et al. 2022, Comp. Part. Mech. 9:1–15;
+DualSPHysics 5).
 
-The wall particles sit where the dynamic ones do (the fluid lattice continued, three layers,
-the wall surface Δx_vp/2 in front of the first), but their density is not integrated: before
-every rate evaluation it is read from the fluid at each particle's *ghost node*, its mirror
-image across the wall surface (:func:`sloshsph.geometry.ghost_offsets`; through the edge or
-corner beyond one), and carried back to the particle by the gradient there:
-
-    ρ_w = ρ_g + (x_w − x_g)·∇ρ_g,
-
-with ρ_g and ∇ρ_g from the first-order consistent interpolation over the ghost's fluid
-neighbours j (Liu & Liu 2006, "Restoring particle consistency in smoothed particle
-hydrodynamics", Appl. Numer. Math. 56), the (d+1)×(d+1) system
-
-    [Σ V_j W_gj        Σ V_j x_jg W_gj      ] [ρ_g  ]   [Σ m_j W_gj  ]
-    [Σ V_j ∇W_gj       Σ V_j x_jg ⊗ ∇W_gj  ] [∇ρ_g ] = [Σ m_j ∇W_gj ],
-
-V_j = m_j/ρ_j, x_jg = x_j − x_g, ∇ the gradient at the ghost (solved here with the lengths in
-units of h, where a ghost with its whole support in the fluid has the identity matrix).  Where
-the system is near singular (|det| < 10⁻³ in those units: a ghost with few fluid neighbours,
-at a free surface) the Shepard mean ρ_g = Σ m_j W_gj / Σ V_j W_gj stands for ρ_w, as in
-English et al.; a ghost without fluid neighbours gives ρ0.  The pressure follows from the
-equation of state.  As DualSPHysics keeps the density of its dynamic boundary particles ≥ ρ0,
-ρ_w ≥ ρ0: a wall never attracts.  The reads walk the cells of the fluid particles alone
-(:meth:`sloshsph.neighbors.CellGrid.of_kind`), not the wall particles around each ghost.
-(Skipping the ghosts of wall particles no fluid particle reaches — a dry wall, at rest the
-third row — was tried and left out: the equation of state gives the walls' sound speed before
-this read, from the previous one, so a wall particle that comes into reach would bring the
-artificial viscosity another c than it does now, and the results would change.)  The walls
-move with their prescribed velocity, which the viscous terms see (no-slip image velocities are
-not part of the 2022 scheme).
-
-English et al. introduce it against the dynamic walls' gap: a dynamic wall's density rises
-only by the fluid's own compression against it, so in a flow the fluid stands off the wall
-until it is dense enough to hold it, whereas an mDBC wall carries at once the pressure the
-fluid has at its mirror image.  At rest the two are alike (the hydrostatic case: the lowest
-fluid row settles 0.48·Δx above the floor with either, the bottom probe at 1.010 and 1.014 of
-ρ0·g·(H − h)); the SPHERIC 2 dam break tells them apart (README, Walls; validation/RESULTS.md).
-A plate thinner than the kernel's reach sends each of its particles' ghosts to the nearer face
-only, so the fluid on the far face reads part of its wall's density from the other side: a
-limit of ghost nodes on thin walls, which the repulsive treatments do not have.
+The wall particles sit where the dynamic ones do, but before every rate evaluation their
+density is read from the fluid at each particle's ghost node, its mirror image across the wall
+surface (:func:`sloshsph.geometry.ghost_offsets`), and carried back by the gradient there,
+ρ_w = ρ_g + (x_w − x_g)·∇ρ_g, with ρ_g and ∇ρ_g from the first-order consistent interpolation
+over the ghost's fluid neighbours (Liu & Liu 2006, Appl. Numer. Math. 56).  A near-singular
+system falls back to the Shepard mean; ρ_w ≥ ρ0, so a wall never attracts.  Why (the dynamic
+walls' gap), the system written out, and the thin-plate limit: the docs' "Walls and schemes"
+page.
 """
 
 from __future__ import annotations

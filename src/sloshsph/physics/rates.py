@@ -1,34 +1,15 @@
 """The rates of every particle: the production pair loop, its gather reference, and the wall
 loads, all built from the same pair functions.
 
-Per pair (``i`` destination, ``j`` source, ``x_ij = x_i − x_j``, ``∇_i W_ij = F·x_ij``) the
-terms of :mod:`sloshsph.physics.momentum`, :mod:`sloshsph.physics.continuity` and the wall
-treatment's law (:mod:`sloshsph.physics.repulsion`) give
-
-    dρ_i/dt = Σ_j m_j v_ij·∇_i W_ij  [+ δ-SPH diffusion, fluid pairs]
-    dv_i/dt = −Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij + Σ_j m_j λ_ij v_ij + g
-              [+ s(r)·x_ij from wall particles]
-    δx_i    = −ε Σ_j (m_j/ρ̄_ij) v_ij W_ij                     (XSPH velocity correction)
-
-With ``riemann`` (Zhang, Hu & Adams 2017) the pressure term and Π become −Σ_j m_j·2P*/(ρ_iρ_j)·∇_i W_ij
-and the continuity term 2ρ_i Σ_j V_j (v_i − v*)·∇_i W_ij, with P* and v* of the linearised
-Riemann problem along each pair's line (:func:`~sloshsph.physics.momentum.riemann_pressure_factor`,
-:func:`~sloshsph.physics.continuity.riemann_continuity`).
-
-Wall particles are ordinary neighbours (with the wall velocity, their own pressure, and in
-the laminar term their no-slip image velocity ``v_visc``).  Walls whose density follows the
-continuity equation (dynamic walls) also get dρ/dt from their fluid neighbours.  The pair
-functions (:func:`fluid_pair`, :func:`fluid_from_wall`, :func:`wall_from_fluid`) are the only
-place where these terms are combined: the production loop (:func:`compute_rates`), the gather
-form it is tested against (:func:`compute_rates_gather`) and the force series on the walls
-(:func:`wall_loads`) call them, and Numba inlines them.
-
-Vectors are tuples of the space's dimension (:mod:`sloshsph.vectors`); the dimension comes
-from the grid's cell counts.  The production loop visits each pair once, in coloured strips of
-first-axis slabs of cells (a 2D grid's columns), in 2D and 3D
-(:func:`sloshsph.neighbors.forward_slice`); the gather loops visit the whole block
-(:func:`sloshsph.neighbors.block_slice`), as do the renormalisation pass
-(:mod:`sloshsph.physics.renormalisation`) and particle shifting, in 2D and 3D.
+Per pair, dρ_i/dt = Σ_j m_j v_ij·∇_i W_ij (+ δ-SPH diffusion), dv_i/dt = −Σ_j m_j (p_i/ρ_i² +
+p_j/ρ_j² + Π_ij) ∇_i W_ij + Σ_j m_j λ_ij v_ij + g (+ the wall law), and the XSPH correction;
+with ``riemann`` the pressure and continuity terms of Zhang, Hu & Adams (2017).  The terms are
+in :mod:`sloshsph.physics.momentum`, :mod:`sloshsph.physics.continuity` and
+:mod:`sloshsph.physics.repulsion`; they are combined only in the pair functions
+(:func:`fluid_pair`, :func:`fluid_from_wall`, :func:`wall_from_fluid`), which the production
+loop (:func:`compute_rates`), its gather reference (:func:`compute_rates_gather`) and the wall
+forces (:func:`wall_loads`) call, so the three cannot drift apart.  The equations written out
+and the loops' traversal: the docs' "Design" page, "The rates".
 """
 
 from __future__ import annotations
@@ -700,32 +681,21 @@ def _corrections(x, rho, m, h, kind, grid, constants, corr):
 def compute_rates(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstants, gravity, law,
                   acc, drho, dx_xsph, mu_max, load=None, work=None, corr=None, pairs=None):
     """Fill ``acc`` (N, dim) [m/s²], ``drho`` [kg/m³/s], ``dx_xsph`` (N, dim) [m/s] and ``mu_max``
-    (max_j |h·v_ij·x_ij/(r² + η²)|, for the CFL limit of Monaghan 1992), and, when ``load`` is
-    an (N, dim) array, the force of the fluid on each wall particle [N/m in 2D] (the wall
-    loads at this stage, by Newton's third law on the same pair terms), visiting each pair once.
+    (max_j |h·v_ij·x_ij/(r² + η²)|, for the CFL limit of Monaghan 1992), and, when ``load`` is an
+    (N, dim) array, the force of the fluid on each wall particle [N/m in 2D], visiting each pair
+    once (both particles get their share: half the kernel and distance work).
 
-    Same terms as :func:`compute_rates_gather`; each pair is evaluated once and both
-    particles receive their share, which halves the kernel and distance work, and the
-    divisions per pair are cut to two by per-particle P = p/ρ² and V = m/ρ (in ``work``, (N, 2),
-    allocated when not given) and, when every particle has the same h
-    (``constants.uniform_h``), a constant 1/h.  Race-free in parallel by colouring: the grid's
-    cell columns are cut into strips ``reach`` columns wide; a pair found from strip s touches
-    only strips s and s + 1, so all even strips run at once, then all odd strips.  Each thread
-    takes a run of consecutive strips of a colour holding ~1/T of its particles (T threads; see
-    :func:`_balance`), which balances fluid that fills only part of the tank; with a pair list
-    the strips are dealt by their particles and pairs, largest first (:func:`_share`), which
-    also balances a 3D tank whose walls hold half the particles.  ``acc`` includes
-    gravity for fluid particles; wall particles get zero acceleration.  ``dx_xsph``,
-    ``mu_max`` and ``load`` may be empty (not wanted).
+    Same terms as :func:`compute_rates_gather`.  Race-free in parallel by colouring: cell columns
+    are cut into strips ``reach`` wide, and a pair found from strip s touches only s and s + 1, so
+    even strips run at once, then odd ones; threads take strips by their particles
+    (:func:`_balance`) or, with a pair list, by particles and pairs (:func:`_share`).  ``work``
+    (N, 2) holds per-particle p/ρ² and m/ρ.  ``acc`` includes gravity for fluid particles; wall
+    particles get zero.  ``dx_xsph``, ``mu_max`` and ``load`` may be empty (not wanted).
 
-    Returns ``(a_max, cmu_max)``: the largest |a| and the largest c_i + μ_max,i over the fluid
-    particles, from which the adaptive step is taken when h is uniform: min_i h/(c_i + μ_max,i)
-    = h/max_i(c_i + μ_max,i) and min_i sqrt(h/|a_i|) = sqrt(h/max|a|) (rounding is monotone,
-    so both are exact); ``mu_max`` may then be empty.
-
-    ``pairs``, a :class:`~sloshsph.physics.pair_list.PairList` valid for ``x``: the loop visits
-    its pairs (on its grid's strips) instead of the cells' candidates; the same pairs interact,
-    summed in the list's order.
+    Returns ``(a_max, cmu_max)``: the largest |a| and c_i + μ_max,i over the fluid, from which the
+    adaptive step is exact when h is uniform (``mu_max`` may then be empty).  ``pairs``, a
+    :class:`~sloshsph.physics.pair_list.PairList` valid for ``x``: its pairs are visited instead of
+    the cells' candidates.  Why each choice: the docs' "Design" page, "Pair loop".
     """
     if constants.eps_xsph > 0.0 and dx_xsph.shape[0] != x.shape[0]:
         raise ValueError("compute_rates: XSPH needs dx_xsph of shape (N, dim)")

@@ -1,36 +1,17 @@
 """Renormalisation: the density gradient of Antuono et al.'s (2010) δ-SPH diffusion and the
 kernel-gradient correction of Bonet & Lok (1999).
 
-Antuono, Colagrossi, Marrone & Molteni (2010, Comput. Phys. Commun. 181:532-549) write the
-diffusive term of δ-SPH as
+* ⟨∇ρ⟩^L_i = L_i Σ_j (ρ_j − ρ_i) ∇_i W_ij V_j with L_i = [Σ_j V_j ∇_i W_ij ⊗ x_ji]⁻¹
+  (Randles & Libersky 1996) over the fluid neighbours: exact for a linear density, so the
+  δ-SPH term ψ_ij = 2(ρ_j − ρ_i) − (⟨∇ρ⟩^L_i + ⟨∇ρ⟩^L_j)·x_ji keeps the hydrostatic density
+  (Antuono et al. 2010, Comput. Phys. Commun. 181:532-549); a near-singular L gives a zero
+  gradient, i.e. Molteni & Colagrossi's (2009) term for that particle;
+* L_i over all neighbours, walls included, corrects the pressure term's kernel gradient
+  (Bonet & Lok 1999, Comput. Methods Appl. Mech. Engrg. 180:97-115).
 
-    D_i = δ h c0 Σ_j ψ_ij (x_ji·∇_i W_ij)/|x_ji|² V_j,
-    ψ_ij = 2(ρ_j − ρ_i) − (⟨∇ρ⟩^L_i + ⟨∇ρ⟩^L_j)·x_ji ,
-
-where the gradient is the renormalised one (Randles & Libersky 1996)
-
-    ⟨∇ρ⟩^L_i = L_i Σ_j (ρ_j − ρ_i) ∇_i W_ij V_j,  L_i = [Σ_j V_j ∇_i W_ij ⊗ x_ji]⁻¹ .
-
-L_i makes the gradient exact for a linear field (also where the kernel is cut by the free
-surface), so ψ_ij vanishes for a density that varies linearly — the hydrostatic one — and
-the term diffuses only the high-order (noisy) part: the hydrostatic density is kept without
-the correction of Fourtakas et al. (2019).  The sums run over the fluid neighbours (the
-diffusion acts between fluid particles only).  Where the matrix is nearly singular (a
-particle with few, aligned neighbours: thin jets, droplets) the gradient is set to zero, and
-the pair falls back to Molteni & Colagrossi's (2009) 2(ρ_j − ρ_i) for that particle's half.
-
-Kernel-gradient correction (Bonet & Lok 1999, Comput. Methods Appl. Mech. Engrg. 180:97-115):
-the same matrix over all neighbours, walls included (they are in the momentum sums),
-A_i = Σ_j V_j ∇_i W_ij ⊗ x_ji, and L_i = A_i⁻¹ corrects the kernel gradient, ∇̃_i W_ij =
-L_i ∇_i W_ij, so that Σ_j V_j (f_j − f_i) ∇̃_i W_ij is exact for a linear f.  The pressure
-term uses it in the form −Σ_j m_j (p_i/ρ_i² L_i + p_j/ρ_j² L_j) ∇_i W_ij, which is
-antisymmetric in the pair (linear momentum is conserved) and reduces to the classic term
-where L = I (:func:`sloshsph.physics.rates.fluid_pair`).
-
-The neighbour traversal is the grid's own dimension's (:func:`sloshsph.neighbors.block_slice`).
-In 3D the same sums make 3×3 matrices, inverted by their cofactors (:func:`_particle_3d`); the
-corrections array is then (N, 12): ⟨∇ρ⟩^L (3 columns) and L_i row by row (9), the layout the
-pair terms read in any dimension (:func:`width`).
+The corrections array is (N, 12) in any dimension: ⟨∇ρ⟩^L (3 columns) and L_i row by row (9)
+(:func:`width`); 3×3 matrices are inverted by their cofactors (:func:`_particle_3d`).  The
+formulas written out: the docs' "Walls and schemes" page.
 """
 
 from __future__ import annotations

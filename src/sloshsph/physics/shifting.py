@@ -1,45 +1,18 @@
 """Particle shifting with a free-surface treatment, and free-surface detection.
 
-Shifting moves each fluid particle a little away from where its neighbours crowd, so that the
-particle distribution stays regular (no clumping, no voids, no tensile instability), without
-changing its velocity, mass or density (the quasi-Lagrangian form: the small convective
-corrections of an ALE scheme are neglected, as in the references below).  It is applied as a
-*shifting velocity* δu_i that enters the position update only (beside XSPH), so every
-integrator drifts with it unchanged.
+Shifting moves each fluid particle a little away from where its neighbours crowd, so the
+distribution stays regular (no clumping, voids or tensile instability); it is a shifting
+velocity δu_i in the position update only, beside XSPH.  Its direction is the concentration
+gradient ∇C_i = Σ_j V_j [1 + R (W_ij / W(Δx))^n] ∇_i W_ij (Lind et al. 2012; anti-clumping
+weight of Monaghan 2000):
 
-Concentration gradient (Lind, Xu, Stansby & Rogers 2012, J. Comput. Phys. 231:1499-1523,
-with the anti-clumping weight of Monaghan 2000 as used by Sun et al. 2017)
+* ``"lind"`` — δu_i = −A h |u_i| ∇C_i, R = 0 (Lind et al. 2012; Skillen et al. 2013);
+* ``"delta_plus"`` — δu_i = −4 h U_max ∇C_i, R = 0.2, n = 4 (δ+-SPH, Sun et al. 2017).
 
-    ∇C_i = Σ_j V_j [1 + R (W_ij / W(Δx))^n] ∇_i W_ij ,   V_j = m_j/ρ_j ,
-
-with R = 0.2, n = 4 (``"delta_plus"``) or R = 0 (``"lind"``: Fick's law on the plain
-concentration gradient).  The sums run over fluid and wall particles alike.
-
-* ``"lind"`` — Lind et al. (2012) shift δr_i = −D ∇C_i with the velocity-scaled diffusion
-  coefficient of Skillen, Lind, Stansby & Rogers (2013, Comput. Methods Appl. Mech. Engrg.
-  265:163-173), D = A h |u_i| Δt, A = ``coefficient`` (default 2): the shifting velocity
-  δu_i = δr_i/Δt = −A h |u_i| ∇C_i.
-* ``"delta_plus"`` — the δ+-SPH shift of Sun, Colagrossi, Marrone & Zhang (2017, Comput.
-  Methods Appl. Mech. Engrg. 315:25-49), δr_i = −CFL·Ma·(2h)² ∇C_i with Ma = U_max/c0; with
-  their step Δt = CFL·h/c0 this is the velocity δu_i = δr_i/Δt = −4 h U_max ∇C_i
-  (``coefficient`` scales it, default 1).
-
-The neighbour traversal is the grid's own dimension's (:func:`sloshsph.neighbors.block_slice`).
-
-Free surface (Marrone, Colagrossi, Le Touzé & Graziani 2010, J. Comput. Phys. 229:3652-3663):
-λ_i, the smallest eigenvalue of L_i = Σ_j V_j (x_j − x_i) ⊗ ∇_i W_ij (2×2, or 3×3 in 3D), is ≈ 1 inside the
-liquid and falls towards 0.5 and below on the surface, where half the kernel is empty.  With
-the thresholds of Sun et al. (2017): λ_i < 0.55 a surface particle is not shifted; for
-0.55 ≤ λ_i < 0.9 (near the surface) only the tangential part is kept, δu − (δu·n)n, with
-the outward normal n_i = −∇C_i/|∇C_i| (the direction in which neighbours are missing); deeper
-particles shift freely.  So a flat free surface is never shifted off, and a uniform lattice is
-not shifted at all (∇C = 0 by symmetry).
-
-Walls: the wall particles count in λ and ∇C (a particle beside a wall is not a surface
-particle), but a wall row is sparser than the liquid it bounds for some treatments, so no
-particle is ever shifted towards a wall: the component of δu along n_w = Σ_wall V_j ∇_i W_ij
-(pointing at the wall particles) is removed where it is positive — this project's safeguard,
-not part of the references.
+The free surface is found by the smallest eigenvalue λ_i of Σ_j V_j (x_j − x_i) ⊗ ∇_i W_ij
+(Marrone et al. 2010): λ < 0.55 is not shifted, 0.55 ≤ λ < 0.9 is shifted tangentially only
+(Sun et al. 2017's thresholds).  No particle is shifted towards a wall (this project's
+safeguard).  Full statement and references: the docs' "Walls and schemes" page.
 """
 
 from __future__ import annotations
