@@ -1,26 +1,13 @@
 """Reference frames: the rigid pose of the tank and the transforms between its frame and the
 laboratory's.
 
-A pose (:class:`Kinematics`) gives, at one instant, the displacement ``d`` of the tank-frame
-origin and the rotation about a pivot ``P`` (in 2D the roll angle θ about z, positive
-counter-clockwise), with their first and second derivatives.  A tank-frame point ``X`` is
-then at
-
-    x = P + d + R(θ)·(X − P)
-    v = d' + θ'·ẑ × r,       a = d'' + θ''·ẑ × r − θ'²·r,       r = x − P − d
-
-The kernels :func:`place_rigid` and :func:`tank_frame_point` are the 2D forms.  In 3D a pose
-turns by the roll φ, pitch θ and yaw ψ (``Kinematics.angles``), about x, y and z, each
-positive by the right-hand rule (a positive roll turns y towards z, pitch z towards x, yaw x
-towards y), composed in the order of ship motions (ISO 1151, the z-y'-x'' Tait–Bryan angles):
-
-    R = Rz(ψ)·Ry(θ)·Rx(φ),      ω = ψ'·ẑ + θ'·Rz·ŷ + φ'·Rz·Ry·x̂,
-    dω/dt = ψ''·ẑ + θ''·Rz·ŷ + φ''·Rz·Ry·x̂ + θ'·(ψ'ẑ) × Rz·ŷ + φ'·(ψ'ẑ + θ'·Rz·ŷ) × Rz·Ry·x̂
-
-    x = P + d + R·(X − P),   v = d' + ω × r,   a = d'' + dω/dt × r + ω × (ω × r)
-
-(:func:`euler_pose`, :func:`place_rigid_3d`).  One angle alone is the rotation about its axis;
-the yaw alone in the x–y plane is the 2D pose.
+A pose (:class:`Kinematics`) holds the displacement d of the tank-frame origin and the rotation
+about a pivot P, with their first and second derivatives; a tank-frame point X is at
+x = P + d + R·(X − P), v = d' + ω × r, a = d'' + dω/dt × r + ω × (ω × r), r = x − P − d.  In 2D
+R is the roll θ about z (:func:`place_rigid`, :func:`tank_frame_point`); in 3D
+R = Rz(ψ)·Ry(θ)·Rx(φ), roll, pitch and yaw in the order of ship motions (ISO 1151, z-y'-x''
+Tait–Bryan angles; :func:`euler_pose`, :func:`place_rigid_3d`).  ω and dω/dt written out: the
+docs' "Design" page, "Reference frames".
 """
 
 from __future__ import annotations

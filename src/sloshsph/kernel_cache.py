@@ -1,22 +1,17 @@
-"""Numba's kernel cache: where compiled kernels are kept, and how a run makes sure it loads
-them instead of compiling them itself.
+"""Numba's kernel cache: where compiled kernels are kept, and how a run makes sure it loads them
+instead of compiling them itself.
 
-* :func:`configure` (run when the package is imported): one cache folder per version of the
-  package's sources.  Numba invalidates a cached function when its own file changes, not when
-  a function it inlines from another module does: after an update that touched only
-  ``neighbors.py`` the probes would keep the old cell numbering.  ``NUMBA_CACHE_DIR`` set by
-  the user wins; otherwise the folder is ``$SLOSHSPH_CACHE_DIR`` (default
-  ``~/.cache/sloshsph``)/numba-<hash of the sources>.
-* :func:`refuse_compiling`: a context in which a kernel that Numba would compile (not found in
-  memory or in its cache) raises :class:`WouldCompile` instead (Numba's event API,
-  ``numba:compile``).
-* :func:`compile_lock`: held while a process compiles into the cache, so that processes that
-  start together into an empty cache (a study's workers, a test suite's) compile each kernel
-  once: the others wait, then load it.
-* :func:`compile_in_child`: compile a case's kernels into the cache in a child process
-  (``python -m sloshsph.warm``), so that this process loads them — a process that has just
-  compiled the parallel kernels computes differently in the last bits from one that loads
-  them (README, "Long runs").
+* :func:`configure` (at import): one cache folder per version of the package's sources,
+  ``$SLOSHSPH_CACHE_DIR`` (default ``~/.cache/sloshsph``)/numba-<hash>, unless
+  ``NUMBA_CACHE_DIR`` is set — Numba does not invalidate a kernel when a function it inlines
+  from another module changes;
+* :func:`refuse_compiling`: a context in which a kernel Numba would compile raises
+  :class:`WouldCompile` (Numba's event API, ``numba:compile``);
+* :func:`compile_lock`: held while compiling into the cache, so processes that start together
+  compile each kernel once;
+* :func:`compile_in_child`: compile a case's kernels in a child process (``python -m
+  sloshsph.warm``) so this one loads them: a process that has just compiled the parallel
+  kernels differs in the last bits from one that loads them.  Why: the docs' "Design" page.
 """
 
 from __future__ import annotations

@@ -1,28 +1,16 @@
 """Prescribed rigid motion of the tank (and everything fixed to it) and its registry.
 
-A motion gives, at time t, the displacement ``d(t) = (x(t), y(t))`` of the tank-frame origin
-and the roll angle ``θ(t)`` about a pivot, with their first and second derivatives, as a
-:class:`~sloshsph.frames.Kinematics` (the transforms are in :mod:`sloshsph.frames`).  A
-tank-frame point ``X`` is then at
+A motion gives, at time t, the displacement d(t) of the tank-frame origin and the rotation
+about a pivot, with their first and second derivatives, as a
+:class:`~sloshsph.frames.Kinematics` (the transforms: :mod:`sloshsph.frames`).  Signs follow
+SPHERIC benchmark 10: x right, y up, θ counter-clockwise (a positive roll lowers the left
+wall); in 3D (z up) roll, pitch and yaw about x, y, z by the right-hand rule.  Case-file angles
+and phases are in degrees, translations in metres.
 
-    x(t) = P + d(t) + R(θ)·(X − P)            (P: the pivot, in the tank frame at rest)
-    v(t) = d'(t) + θ'·ẑ × (x − P − d)
-    a(t) = d''(t) + θ''·ẑ × r − θ'²·r,        r = x − P − d
-
-Sign convention (SPHERIC benchmark 10): x to the right, y up, θ positive counter-clockwise —
-a positive roll lowers the left wall.  Angles in the case file are in degrees, phases in
-degrees; amplitudes of translations in metres.
-
-In 3D (z up) the same laws move the tank along x (surge), y (sway) or z (heave), and turn it
-about the pivot: ``roll`` about x, ``pitch`` about y, ``yaw`` about z, each positive by the
-right-hand rule (a positive pitch lowers the +x end), composed as R = Rz(yaw)·Ry(pitch)·Rx(roll)
-(:mod:`sloshsph.frames`); ``six_dof`` sums sinusoids on any of the six, and a table may give
-all six columns.
-
-Registry (``[motion] type``): ``none``, ``sinusoid``, ``roll``, ``table`` and ``piecewise``
-(alias ``composite``: segments in time, each continuing from the state the previous one
-left, which describes the Bredmose et al. (2003) H10 stroke); ``structure``, the motion the
-liquid's loads drive, is registered by :mod:`sloshsph.structure`.
+Registry (``[motion] type``): ``none``, ``sinusoid``, ``roll``, ``six_dof``, ``table`` and
+``piecewise`` (alias ``composite``: segments each continuing from the previous one's state, as
+Bredmose et al. 2003's H10 stroke); ``structure`` is registered by :mod:`sloshsph.structure`.
+The kinematics written out: the docs' "Design" page, "Motions".
 """
 
 from __future__ import annotations

@@ -1,20 +1,12 @@
 """How many threads a run's kernels use: all free cores, and no more.
 
-Numba's OpenMP threads wait for each other at the end of every parallel loop (a step has about
-ten) by spinning.  When other work holds a core, one of a run's threads is descheduled and the
-other spins at every barrier until it comes back: beside two busy processes on a 2-core machine
-a 0.3 s Kishev run took 30 s with two threads and 1.0 s with one (benchmarks/RESULTS.md,
-"Under load").  Letting the threads sleep instead (``OMP_WAIT_POLICY=passive``) cures that but
-made the same run 5× slower on an idle machine, where the threads must wake in microseconds.
-
-So the count adapts (:class:`ThreadGovernor`): every second of wall time it measures how much
-CPU the *other* processes took over the last interval (the machine's busy time less this
-process's own, which includes its spinning threads) and sets Numba's thread count to the cores
-they leave free — at least one, at most the count asked for.  It lowers the count at once and
-raises it only when a core has been free for two intervals in a row, so that two adaptive runs
-beside each other settle instead of taking turns.  A run's results do not depend on its thread
-count (the pair loop sums in a fixed order), so this changes how fast a run is, never what it
-computes.
+Numba's OpenMP threads spin at the end of every parallel loop, so a run whose thread has been
+descheduled by other work crawls, while passive waiting (``OMP_WAIT_POLICY=passive``) slows an
+idle machine.  So the count adapts (:class:`ThreadGovernor`): every second it measures the CPU
+the other processes took and sets Numba's thread count to the cores they leave free (at least
+one, at most the count asked for), lowering at once and raising only after two free intervals,
+so that two adaptive runs settle.  Results do not depend on the thread count (the pair loop sums
+in a fixed order).  The measurements behind this: the docs' performance page.
 """
 
 from __future__ import annotations

@@ -1,24 +1,14 @@
 """SPH-Coulomb wall (the thesis' contribution).
 
-Wall = layers of virtual particles that take part in the SPH sums (density rate, pressure
-gradient with their own pressure, viscosity and XSPH with the wall velocity; Liu & Liu 2003)
-and push each fluid particle within a cut-off ``r0`` back with an inverse-square repulsion
-
-    a_i += K·q_f·q_w · x_ij / r³      (magnitude K·q_f·q_w / r², r < r0).
-
-Units: ``K·q_f·q_w`` is an acceleration × length² [m³/s²].  The thesis quotes K with
-charges q = 5 and r0 = 5 mm but its units are loose; to make one set of constants hold at
-every scale and resolution we write ``K·q_f·q_w = k_c·U²·(1 + 1/Re_dx)·r0`` with the
-velocity scale ``U = c0/10`` (the maximum flow speed the sound speed was chosen for,
-Monaghan 1994), the cell Reynolds number ``Re_dx = U·dx/ν`` (see
-:meth:`sloshsph.boundaries.treatment.WallScales.load_scale`; it matters only for creeping
-flows) and ``r0`` from :func:`~sloshsph.boundaries.treatment.default_cutoff` (dx/2 for the
-thesis' virtual particles; 0.75·Δx_vp in 2D and 0.884·Δx_vp in 3D for walls with a pressure,
-so that the widest opening of the wall lattice has the same barrier k_c·U² in both).  ``k_c``
-(``sph.coulomb.strength``) is then dimensionless, and the gap at which one wall particle holds
-a given pressure is the same fraction of dx at every resolution and scale.  The particles'
-pressure is extrapolated from the fluid unless
-``sph.wall_pressure = "zero"`` (the thesis' virtual particles).
+Layers of virtual wall particles take part in the SPH sums (Liu & Liu 2003) and push each fluid
+particle within a cut-off ``r0`` back with an inverse-square repulsion,
+a_i += K·q_f·q_w · x_ij / r³ (r < r0).  The thesis' K, q and r0 have loose units, so we write
+K·q_f·q_w = k_c·U²·(1 + 1/Re_dx)·r0 with U = c0/10 (Monaghan 1994) and Re_dx = U·dx/ν
+(:meth:`sloshsph.boundaries.treatment.WallScales.load_scale`): ``k_c``
+(``sph.coulomb.strength``) is dimensionless and one set of constants holds at every scale and
+resolution.  ``r0``: :func:`~sloshsph.boundaries.treatment.default_cutoff`.  The wall pressure
+is extrapolated from the fluid unless ``sph.wall_pressure = "zero"`` (the thesis' virtual
+particles).  The scaling argued in full: the docs' "Walls and schemes" page.
 """
 
 from typing import NamedTuple, Union

@@ -2,17 +2,12 @@
 
     a_i += D·[(r0/r)^p1 − (r0/r)^p2]·x_ij / r²     for r < r0,  p1 = 12, p2 = 4.
 
-``D`` is an acceleration × length [m²/s²] "of the order of g·H" (Monaghan 1994).  With
-``D = "auto"`` it is ``strength·U²·(1 + 1/Re_dx)``
-(:meth:`sloshsph.boundaries.treatment.WallScales.load_scale`, U = c0/10) — with the default
-sound speed c0 = 10·sqrt(2gH) and strength 2.5 that is Monaghan's 5·g·H.  The particles'
-pressure is extrapolated from the fluid unless ``sph.wall_pressure = "zero"``.
-
-The automatic cut-off is the 2D one in 3D too (0.75·Δx_vp for walls with a pressure; not the
-Coulomb wall's 0.884·Δx_vp, :func:`~sloshsph.boundaries.treatment.default_cutoff`): the steep
-(r0/r)^12 term already bars the centre of the 3D lattice's square holes with an energy of
-0.19·U² per unit mass, the Coulomb wall's k_c·U² = 0.2·U² — Koshizuka's column in a box
-8 particles thin went at most 0.23·dx past the end wall's surface and none leaked.
+``D`` [m²/s²] is "of the order of g·H" (Monaghan 1994); ``D = "auto"`` gives
+``strength·U²·(1 + 1/Re_dx)`` (:meth:`sloshsph.boundaries.treatment.WallScales.load_scale`,
+U = c0/10): with the default c0 and strength 2.5, Monaghan's 5·g·H.  The wall pressure is
+extrapolated from the fluid unless ``sph.wall_pressure = "zero"``.  The automatic cut-off is
+the 2D one in 3D too (0.75·Δx_vp): the steep (r0/r)^12 term already bars the 3D lattice's
+holes (the check: the docs' "Walls and schemes" page).
 """
 
 from typing import NamedTuple, Union

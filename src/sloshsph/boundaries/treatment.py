@@ -154,21 +154,12 @@ def cutoff(treatment: WallTreatment, cfg, dx: float, placement: WallPlacement, s
 def default_cutoff(treatment: WallTreatment, dx: float, placement: WallPlacement, sph, dim: int = 2) -> float:
     """r0 [m] of a repulsive wall when ``cutoff = "auto"``, in ``dim`` dimensions.
 
-    Zero-pressure virtual particles (the thesis): r0 = dx/2, the initial fluid–wall distance
-    (the thesis used 5 mm at dx ≈ 10 mm).  Walls with a pressure: r0 = 0.75·Δx_vp in 2D — the
-    fluid starts Δx_vp from the first layer (no force at rest), while a particle squeezed
-    between two wall particles (Δx_vp/2 from each) still meets the repulsion: with
-    r0 = Δx_vp/2 that gap had no barrier and a Kishev impact pushed one particle through.
-
-    In 3D the widest opening of the square wall lattice is the centre of a cell, a = Δx_vp/√2
-    from its four corner particles, and 0.75·Δx_vp barely reaches it: the energy a particle
-    needs to pass the centre of the hole, n·K·q_f·q_w·(1/a − 1/r0) for the n = 2^(d−1) particles
-    around the opening (inverse-square law, the potential K·q_f·q_w/r cut at r0), was 4.1 times
-    less than through the 2D gap, and Koshizuka's column in a box 8 particles thin leaked two
-    particles through the end wall.  So r0 = (1 + 2^(1−d))·a_d with a_d = Δx_vp·√(d−1)/2, the
-    rule that gives 0.75·Δx_vp in 2D: with K·q_f·q_w = k_c·U²·r0 (:mod:`sloshsph.boundaries.coulomb`)
-    the barrier is n·k_c·U²·(r0/a − 1) = k_c·U² in 2D and in 3D; in 3D r0 = 0.884·Δx_vp, still
-    short of the fluid at rest (Δx_vp from the first layer).
+    Zero-pressure virtual particles (the thesis): r0 = dx/2, the initial fluid–wall distance.
+    Walls with a pressure: r0 = (1 + 2^(1−d))·a_d with a_d = Δx_vp·√(d−1)/2, the widest opening
+    of the wall lattice — 0.75·Δx_vp in 2D, 0.884·Δx_vp in 3D — so that with K·q_f·q_w =
+    k_c·U²·r0 (:mod:`sloshsph.boundaries.coulomb`) the barrier of that opening is k_c·U² in both,
+    while the fluid at rest (Δx_vp from the first layer) feels no force.  Why (particles pushed
+    through smaller cut-offs): the docs' "Walls and schemes" page.
     """
     if treatment.has_pressure(sph):
         opening = placement.spacing * math.sqrt(dim - 1) / 2.0  # a_d: the widest opening's half-width

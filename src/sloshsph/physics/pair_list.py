@@ -1,23 +1,14 @@
-"""A Verlet pair list with a skin: the pairs the production loop visits, found once and kept
-for several steps.
+"""A Verlet pair list with a skin: the pairs the production loop visits, found once and kept for
+several steps (Verlet 1967; Allen & Tildesley 1987 §5.3.1).
 
-The cell list (:mod:`sloshsph.neighbors`) meets every particle of the block of cells around a
-particle's own, and in 3D only ~28 % of those candidates lie inside the support.  The list
-keeps, for each particle, the partners of its forward half-block (each pair once, as the
-production loop visits them) that lay within ``R + skin`` when it was built (R the support
-radius); it holds every pair within R for as long as no two particles have come closer by more
-than the skin, i.e. while twice the largest displacement since the build is below the skin
-(Verlet 1967; Allen & Tildesley 1987 §5.3.1).  Pairs of two wall particles never interact and
-are left out.
-
-The list is built on a grid of its own, of cells of edge (R + skin)/reach binned at the build
-positions; the pair loop walks that grid's strips (:func:`sloshsph.physics.rates.compute_rates`),
-so that its colouring stays race free however the particles move after the build: a partner
-found from strip s was in strip s or s + 1 when the list was built, and the loop writes by index.
-
-The list is a pure function of the build positions, the particles' kinds, the list grid and the
-skin: a checkpoint stores the positions and the grid (:meth:`PairList.state`) and a resumed run
-rebuilds the same list, to the last bit.
+Each particle keeps the partners of its forward half-block (each pair once) within R + skin at
+the build, R the support radius; the list holds every pair within R while twice the largest
+displacement since the build is below the skin.  Wall–wall pairs are left out.  The list has
+its own grid, binned at the build positions, whose strips the pair loop walks
+(:func:`sloshsph.physics.rates.compute_rates`), so the colouring stays race free however the
+particles move.  It is a pure function of the build positions, kinds, grid and skin, so a
+resumed run rebuilds it bitwise (:meth:`PairList.state`).  Why a list (the cells' candidates
+in 3D): the docs' performance page.
 """
 
 from __future__ import annotations
@@ -35,13 +26,12 @@ BUILD_BLOCK = 512  # particles per block of the build's loops
 
 @njit(cache=True, inline="always")
 def _dealt_block(b, blocks, threads):
-    """The block that position ``b`` of a ``prange`` over ``blocks`` blocks stands for: the
-    positions in order are the blocks t, t + T, t + 2T, … for t = 0, 1, …, T − 1 (T threads), a
-    bijection of 0 … blocks − 1.  A prange splits its range into T runs of consecutive positions,
-    one per thread, so each thread gets every T-th block of the whole sorted order, and not one
-    half of it: the particles' cost of a build (their candidates) varies along the order, where
-    the water is and where only walls stand, and contiguous halves were 1.5× faster than one
-    thread, not 2× (benchmarks/RESULTS.md).  Any bijection gives the same list."""
+    """The block that position ``b`` of a ``prange`` over ``blocks`` blocks stands for: blocks t,
+    t + T, t + 2T, … for t = 0 … T − 1 (T threads), a bijection of 0 … blocks − 1.  A prange gives
+    each thread a run of consecutive positions, so each thread gets every T-th block of the sorted
+    order rather than one contiguous part of it, whose cost varies with where the water is
+    (measured: the docs' performance page, "Pair list").  Any bijection gives the same list.
+    """
     per = blocks // threads
     extra = blocks % threads  # the groups t < extra hold one block more
     if b < extra * (per + 1):

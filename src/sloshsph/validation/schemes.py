@@ -1,27 +1,10 @@
-"""The WCSPH corrections side by side: each scheme on each benchmark, one table.
-
-Schemes (options of ``[sph]``, everything else the defaults): today's default; particle
-shifting, δ+-SPH (Sun et al. 2017) and Lind et al. (2012) with Skillen et al.'s (2013)
-coefficient (:mod:`sloshsph.physics.shifting`); a lower artificial viscosity, and today's kept off
-the fluid–wall pairs; Riemann-solver
-SPH with the low-dissipation limiter (Zhang, Hu & Adams 2017), alone (its own density flux, no
-δ-SPH term, as in the paper) and with δ+ shifting; the renormalised δ-SPH diffusion of Antuono
-et al. (2010) in place of Fourtakas et al.'s, and the kernel-gradient correction of Bonet & Lok
-(1999) in its momentum-conserving form (:mod:`sloshsph.physics.renormalisation`).  Cases, each with its own error measure against its reference:
-
-* still tank (``hydrostatic``): pressure noise, the standard deviation of the bottom
-  transducer over 0.5–1.5 s over ρgH [%];
-* Koshizuka & Oka (1996) dam break: RMS relative error of the surge front for
-  t·sqrt(2g/L) ≤ 2.5 [%];
-* Buchner (2002): arrival of p > 0.25ρgH at the far wall's 0.2H, minus the experiment's, in
-  t·sqrt(g/H);
-* Lobovsky et al. (2014) sensor 2: pressure impulse 0.42–0.52 s over the median's;
-* linear sloshing, first mode: period error against linear theory [%];
-* SPHERIC 10 (full suite only): the first impact's 5 ms-averaged peak as z = (peak − mean)/σ
-  of the ~100 repeats.
-
-Each cell is the case's measure, the leaked particles and the wall time of the run.  The
-default is changed only to a scheme that wins on this table (issue 20's rule).
+"""The WCSPH corrections side by side: each scheme of ``[sph]`` (the default, δ+ and Lind
+shifting, lower or wall-free artificial viscosity, Riemann SPH alone and with shifting,
+renormalised δ-SPH, kernel-gradient correction) on each benchmark (still tank, Koshizuka & Oka
+1996, Buchner 2002, Lobovsky et al. 2014, linear sloshing, SPHERIC 10), one table of each
+case's error measure, leaked particles and wall time.  The default changes only to a scheme
+that wins on this table (issue 20's rule).  Each scheme's source and each case's measure: the
+docs' "Walls and schemes" page.
 """
 
 from __future__ import annotations
