@@ -206,15 +206,14 @@ def _loaded_parts(case: Case) -> Parts | None:
 def ready(case: Case, console=None) -> tuple[Parts, float]:
     """The parts of a case with every kernel of the time loop loaded, and the seconds that took.
 
-    The time loop runs kernels loaded from Numba's cache, also on the first run: a process that
-    has just compiled the parallel kernels computes differently in the last bits from one that
-    loads them (same state, README "Long runs"), and a sloshing flow amplifies that (Kishev's
-    tank with a baffle, 4 s: left-wall peak 1 450 against 1 492 Pa).  So where a kernel is not
-    in the cache, a child process (``python -m sloshsph.warm``) builds the same case and
-    compiles them into the cache, and this process builds its parts anew and loads them.
-    Where the child fails, or the cache does not keep them, they are compiled here.  Only one
-    process compiles into a cache at a time (:func:`~sloshsph.kernel_cache.compile_lock`): a
-    study's workers started together into an empty cache compile once, and the rest load."""
+    The time loop runs kernels loaded from Numba's cache, also on the first run, because a process
+    that has just compiled the parallel kernels computes differently in the last bits from one
+    that loads them, and a sloshing flow amplifies that (the docs' "Design" page, "Kernel cache").
+    So where a kernel is not in the cache, a child process (``python -m sloshsph.warm``) compiles
+    the same case into the cache and this process loads them; where that fails they are compiled
+    here.  :func:`~sloshsph.kernel_cache.compile_lock` lets one process compile into a cache at a
+    time, so a study's workers started together compile once.
+    """
     start = time.perf_counter()
     parts = _loaded_parts(case)
     if parts is None:

@@ -417,18 +417,18 @@ def wall_loads(x, v, v_visc, rho, p, c, m, h, kind, grid, constants: PairConstan
 @njit(cache=True, fastmath=True, error_model="numpy")
 def _strip_pairs(lo_col, hi_col, x, v, v_visc, rho, c, m, h, kind, P, V, cell_start, order, like, reach, k,
                  gravity, law, acc, drho, dx_xsph, mu_max, load, corr, pair_start, pair_j):
-    """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1`` (one
-    contiguous block of particles: cells are numbered column by column), each pair once; both
-    particles receive their share.  Returns max over the fluid particles of the strip's pairs
-    of c + μ (the CFL limit's denominator, :func:`compute_rates`); ``mu_max`` empty: only that.
+    """Every pair whose first particle lies in cell columns ``lo_col … hi_col − 1`` (one contiguous
+    block of particles: cells are numbered column by column), each pair once; both particles
+    receive their share.  Returns max over the fluid particles of the strip's pairs of c + μ (the
+    CFL limit's denominator, :func:`compute_rates`); ``mu_max`` empty: only that.
 
-    Like every physics kernel it is compiled with NumPy's error model: a float division by
-    zero gives inf or NaN (which the run's health check reports) instead of a test before each
-    division that would raise — the tests cost 6–8 % of this loop.
-
-    With a pair list (``pair_start`` not empty: :class:`~sloshsph.physics.pair_list.PairList`,
-    whose grid ``cell_start``, ``order`` and ``like`` then are) a particle's partners are its
-    slice of ``pair_j`` instead of its forward half-block of cells; the pair terms are the same."""
+    Compiled with NumPy's error model, like every physics kernel: a division by zero gives inf or
+    NaN, which the run's health check reports, instead of a test before each division (its cost:
+    the docs' performance page, "Pair loop").  With a pair list (``pair_start`` not empty:
+    :class:`~sloshsph.physics.pair_list.PairList`, whose grid ``cell_start``, ``order`` and
+    ``like`` then are) a particle's partners are its slice of ``pair_j``; the pair terms are the
+    same.
+    """
     dim = len(like)
     listed = pair_start.shape[0] > 0
     slab = slab_cells(like)
@@ -580,12 +580,12 @@ def _balance(cell_start, slab, width, ncx, nstrips, colour, nthreads, bounds):
 def _share(cell_start, slab, width, ncx, nstrips, colour, nthreads, owner, pair_start):
     """With a pair list: the strips of one colour dealt to ``nthreads`` threads by their work
     (particles plus pairs, which the list counts exactly), the largest first, each to the thread
-    with the least so far (Graham's 1969 longest-processing-time rule): ``owner[k]`` is the
-    thread of strip colour + 2k.  Strips of one colour never write to the same particle, so any
-    deal is race free and gives the same sums.  Runs of consecutive strips by particle count
-    (:func:`_balance`) gave one of two threads 62–67 % of a 3D dam break's pairs (its wall
-    particles, half of all, have few partners and lie in every strip) and, weighed by pairs,
-    still up to 57 %: a strip of the fluid's bulk holds a tenth of a colour's work."""
+    with the least so far (Graham's 1969 longest-processing-time rule): ``owner[k]`` is the thread
+    of strip colour + 2k.  Strips of one colour never write to the same particle, so any deal is
+    race free and gives the same sums.  Why not runs of consecutive strips (:func:`_balance`): the
+    walls of a 3D tank hold half the particles and few pairs (measured: the docs' performance page,
+    "Pair loop").
+    """
     count = (nstrips - colour + 1) // 2
     work = np.empty(count, np.int64)
     for k in range(count):
