@@ -153,9 +153,10 @@ def bin_particles(x, origin, inv_size, counts, cell_of, cell_start, order):
 
     The cell of every particle is computed in parallel; one serial pass counts; the prefix
     sum that turns the counts into the end of each cell runs in parallel blocks of cells on
-    grids of ≥ PARALLEL_CELLS cells (a large, mostly empty tank has several cells per particle, and this pass over them was
-    the binning's largest part at 4·10⁶ particles); placing the particles in reverse order
-    then moves each cell's end back to its start (no second pass over the cells)."""
+    grids of ≥ PARALLEL_CELLS cells (a large, mostly empty tank has several cells per
+    particle, and this pass over them was the binning's largest part at 4·10⁶ particles);
+    placing the particles in reverse order then moves each cell's end back to its start (no
+    second pass over the cells)."""
     n = x.shape[0]
     ncells = 1
     for d in range(len(counts)):

@@ -52,20 +52,18 @@ class Particles:
     kind : (N,) int8
         :class:`Kind` of each particle.
     x_tank : (N, dim) or (0, dim) float64
-        Position in the tank frame at t = 0 [m]; wall particles are placed from it.  Emptied
-        by the engine after t = 0 when the tank does not move (it is placed once).
+        Position in the tank frame at t = 0 [m], from which wall particles are placed (emptied
+        after t = 0 when the tank does not move).
     pid : (N,) int32
         Original index, unchanged by re-sorting.
     body : (N,) int16
         Solid a wall particle belongs to: 0 the tank, k + 1 baffle k; −1 for fluid.
     v_slide : (N, dim) or (0, dim) float64
-        Velocity relative to the tank, in the tank frame [m/s]: a sliding lid's wall
-        velocity, or a fluid particle's initial velocity (used once, at t = 0); emptied by the
-        engine after t = 0 when no wall slides.
+        Velocity relative to the tank, tank frame [m/s]: a sliding lid's, or a fluid particle's
+        initial velocity (used at t = 0; emptied after it when no wall slides).
     ghost : (N, dim) or (0, dim) float64
-        Offset x_g − x of each wall particle's ghost node, its mirror image across the wall
-        surface, in the tank frame [m] (zero for fluid); only for walls that read their
-        density there (``sph.boundary = "mdbc"``, :mod:`sloshsph.boundaries.mdbc`).
+        Offset x_g − x of each wall particle's ghost node across the wall surface, tank frame [m]
+        (zero for fluid); only for ``sph.boundary = "mdbc"`` (:mod:`sloshsph.boundaries.mdbc`).
     """
 
     x: np.ndarray

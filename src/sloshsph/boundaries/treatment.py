@@ -1,23 +1,19 @@
 """What a wall treatment is: the stages it owns, as hooks of :class:`WallTreatment`.
 
-A treatment is one module with one subclass of :class:`WallTreatment`, registered by one line
-in :mod:`sloshsph.boundaries` (or, from outside the package, by
-:func:`sloshsph.boundaries.register_treatment`).  Its hooks:
+A treatment is one module with one subclass of :class:`WallTreatment`, registered by one line in
+:mod:`sloshsph.boundaries` (or from outside by :func:`sloshsph.boundaries.register_treatment`):
 
-* **placement** (:meth:`WallTreatment.placement`): spacing Δx_vp, number of layers, distance
-  of the first layer outside the wall surface and the wall smoothing length; the default is
-  the one every built-in treatment shares (see :meth:`WallTreatment.placement`).
-* **density and pressure rule** (:attr:`WallTreatment.evolves_density`,
-  :meth:`WallTreatment.pressure_rule`, :meth:`WallTreatment.prepare`): walls that integrate
-  their density by continuity, with a floor (:attr:`WallTreatment.density_floor`, the clamp the
-  integrators apply); walls at ρ0 with zero pressure; or walls whose pressure
-  :meth:`prepare` extrapolates from the fluid before every rate evaluation.
-* **pair force** (:meth:`WallTreatment.law`): a ``NamedTuple`` of constants whose type selects
-  the repulsive force s(r) in the pair loops (:func:`sloshsph.physics.repulsion.register_law`);
-  :class:`NoRepulsion` for none.
-* **options** (:attr:`WallTreatment.Options`): a :class:`sloshsph.options.Section` of the
-  treatment's own constants, which the case schema adds as the table ``[sph.<name>]`` (for the
-  treatments registered when :mod:`sloshsph.config` is imported: the built-in ones).
+* **placement** (:meth:`WallTreatment.placement`): spacing Δx_vp, layers, first layer's offset
+  and wall smoothing length (the default is shared by every built-in treatment);
+* **density and pressure** (:attr:`WallTreatment.evolves_density`,
+  :meth:`WallTreatment.pressure_rule`, :meth:`WallTreatment.prepare`): density integrated by
+  continuity above :attr:`WallTreatment.density_floor`, ρ0 with zero pressure, or a pressure
+  :meth:`prepare` extrapolates from the fluid before every rate evaluation;
+* **pair force** (:meth:`WallTreatment.law`): a ``NamedTuple`` whose type selects the repulsion
+  s(r) in the pair loops (:func:`sloshsph.physics.repulsion.register_law`; :class:`NoRepulsion`);
+* **options** (:attr:`WallTreatment.Options`): a :class:`sloshsph.options.Section`, the table
+  ``[sph.<name>]`` of the case schema (for treatments registered when :mod:`sloshsph.config` is
+  imported).
 """
 
 from __future__ import annotations
