@@ -33,7 +33,8 @@ checked before the trial runs.  A trial ends ``completed``, ``infeasible``, ``fa
 ``refused``, ``duplicate`` or ``interrupted``.  OUT holds ``journal.log`` (Optuna's
 JournalStorage: ``--resume`` continues it), ``runs/trial-NNNN/``, ``trials.csv``, ``best.toml``,
 ``history.png``, ``pareto.png``, ``importances.png``, ``report.html`` and ``design.json``.  What
-each status and output means, and how resuming works: the docs' "Design optimisation" page.
+each status and output means, and how resuming works: the docs' "Studies, ensembles and
+optimisation" page, "Design optimisation".
 
 Samplers: TPE (Bergstra et al. 2011; MOTPE for several objectives), NSGA-II (Deb et al. 2002),
 Optuna's Gaussian process (``gp``, needs PyTorch, not installed); importances by PED-ANOVA
