@@ -214,15 +214,11 @@ def _first_above(t: np.ndarray, signal: np.ndarray, level: float) -> float:
 def kleefsman(ctx) -> Outcome:
     """SPHERIC 2 (Kleefsman et al. 2005): the 3D dam break onto a box, the first 2 s.
 
-    Tolerances, and why: arrivals within 0.05 s (the experiment's gate and SPH's lead of the
-    front make a few hundredths; Koshizuka's front leads by ~9 % in 2D); the first pressure peak
-    on the box within 25 % (the impact's peak scatters between repeats and with the sensor's
-    size and sampling; the 2D Lobovsky percentiles span ±30 %); the pressures' RMS difference
-    over 0–2 s (the run's 5 ms mean against the digitised record) under 0.2 ρgH (a tenth of P1's
-    measured first peak of 2 ρgH: the record rises by ~0.3 ρgH per millisecond at the impact, so
-    a 3 ms shift of it alone gives ~0.05 over 2 s); the water heights' RMS
-    difference over 0–2 s under 0.03 m (5 % of the column height, the scale of a gauge's splash
-    and of SPH's surface resolution at dx = 0.02 m)."""
+    Tolerances: arrivals within 0.05 s; the first pressure peak on the box within 25 %; the
+    pressures' RMS difference over 0–2 s (the run's 5 ms mean against the digitised record) under
+    0.2 ρgH; the water heights' RMS difference over 0–2 s under 0.03 m.  Why these: the docs'
+    validation gallery, "Tolerances, and why".
+    """
     from ..reference import kleefsman_heights, kleefsman_pressure
 
     dx = 0.08 if ctx.quick else 0.02

@@ -364,20 +364,16 @@ def _pitch_harmonic(t, p):
 
 
 def akyildiz(ctx) -> Outcome:
-    """Akyildiz & Ünal (2006): the 3D tank pitched 4° at 2 rad/s, 75 % full (ω/ω1 = 0.36, below
-    the first mode: the pressure follows the pitch, amplified by the sloshing), against the
-    measured pressure at p2 (+x end wall, 0.17 m up) and p8 (−x end wall, 0.45 m up, 15 mm
-    under the still surface: it emerges while that end is up) over 0–10 s.
+    """Akyildiz & Ünal (2006): the 3D tank pitched 4° at 2 rad/s, 75 % full (ω/ω1 = 0.36, below the
+    first mode: the pressure follows the pitch, amplified by the sloshing), against the measured
+    pressure at p2 (+x end wall, 0.17 m up) and p8 (−x end wall, 0.45 m up, 15 mm under the still
+    surface: it emerges while that end is up) over 0–10 s.
 
-    Each record is fitted with c + A·sin(ωt + φ) at the pitch's ω over the whole record, the
-    experiment's 26–27 digitised points (0.37 s apart) and the run's probe samples alike.
-    Tolerances, and why: p2's amplitude within 15 % (the digitised points can miss a crest by
-    up to 7 % of the swing, and SPH's wall pressure at dx = 20 mm carries noise of a few %) and
-    its phase within 20° (0.17 s, half the points' spacing); p8's amplitude within 25 % (a
-    clipped record: its first harmonic depends on where it is clipped, and the measured floor,
-    0.24 kPa while the gauge is out of the water, is not the 0 an emerged gauge reads).  The
-    means are reported: the measured ones stand ~0.3 kPa above the hydrostatic pressure at
-    rest at both transducers (the run's follow the hydrostatics)."""
+    Each record is fitted with c + A·sin(ωt + φ) at the pitch's ω, the experiment's digitised
+    points and the run's probe samples alike.  Tolerances: p2's amplitude within 15 % and phase
+    within 20°, p8's amplitude within 25 %; the means are reported.  Why these: the docs'
+    validation gallery, "Tolerances, and why".
+    """
     dx = 0.0575 if ctx.quick else 0.02
     end = 1.0 if ctx.quick else 10.0
     case, result = simulate(ctx, "akyildiz-2006-pitch", dx=dx, end=end)
