@@ -491,8 +491,9 @@ def plot_study(out: Path, study, rows: dict) -> list[Path]:
     """``study.png``: metric vs parameter (one varied dimension, numeric), a heat map per
     metric (two numeric grid keys; with a fill depth and ``motion.period`` the linear natural
     period T1(h) is drawn on it), one curve per value of the other key against the numeric one
-    (two grid keys, one numeric: a frequency-response picture), or a bar chart with reductions in percent against the first run
-    (variants that are not numbers, e.g. baffles).  Failed runs are left out."""
+    (two grid keys, one numeric: a frequency-response picture), or a bar chart with reductions
+    in percent against the first run (variants that are not numbers, e.g. baffles).  Failed runs
+    are left out."""
     done = [run for run in study.runs if rows.get(run.name, {}).get("status") == "completed"]
     metrics = [m for m in study.metrics if m not in ("steps", "particles")]
     if not done or not metrics:
