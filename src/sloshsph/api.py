@@ -193,8 +193,8 @@ def run(case: Case, out: str | Path | None = None, *, progress: bool | None = No
     out = Path(out) if out is not None else None
     if out is not None and out.exists() and not out.is_dir():
         raise OutputError(f"--output: {out} exists and is not a folder")
-    if out is not None and not resume and not overwrite and out.is_dir():
-        refuse_or_clear(out, overwrite=False)  # refused before anything compiles
+    if out is not None and not resume and out.is_dir():
+        refuse_or_clear(out, overwrite)  # refused (or cleared) before anything compiles
     run_id = (folder_run_id(out) if resume else new_run_id()) if out is not None else None
     config_text = case_to_toml(case)
 
@@ -212,8 +212,6 @@ def run(case: Case, out: str | Path | None = None, *, progress: bool | None = No
         except OSError as err:
             raise output_error(out, err, "create") from None
         try:
-            if not resume:
-                refuse_or_clear(out, overwrite)
             atomic_write_text(out / "config.toml", config_text)
             if not resume:
                 write_run_id(out, run_id, case.case.name)

@@ -343,7 +343,7 @@ def plot_probes(path: Path, probes: dict[str, np.ndarray], case, references: dic
     kinds = {}
     for probe in case.probe:
         kinds.setdefault(probe.type, []).append(probe.name)
-    panels = [name for name in pressure_columns(case) if name not in {p.name for p in case.probe}]
+    panels = [name for name, _ in panel_specs(case)]
     if panels:  # the panels' mean pressures, then their normal forces
         kinds["panel"] = panels
         kinds["panel_force"] = [f"{name}_force" for name in panels]
@@ -706,7 +706,7 @@ def write_run_plots(out: Path, case, probe_data: dict, events: dict | None = Non
         draw(out / "particles.png", snapshots, case, outline)
         draw(out / "velocity.png", snapshots, case, outline, field="speed")
         written += [out / "particles.png", out / "velocity.png"]
-    if case.probe or pressure_columns(case):
+    if case.probe or panel_specs(case):
         plot_probes(out / "probes.png", probe_data, case, probe_references(case), events)
         written.append(out / "probes.png")
     if motion is not None and plot_motion(out / "motion.png", motion, case):

@@ -9,7 +9,7 @@ import json
 import tomllib
 from pathlib import Path
 
-from .config import PROBE_UNITS
+from .config import PROBE_UNITS, THREE_D_SHAPES
 from .io import atomic_write_text
 
 # the columns of impacts.csv with their units
@@ -38,7 +38,7 @@ def write_report(out: Path) -> Path:
     except tomllib.TOMLDecodeError:
         options = {}
     units = {p.get("name"): PROBE_UNITS.get(p.get("type"), "") for p in options.get("probe", [])}
-    force_unit = "N" if len((options.get("panel") or [{}])[0].get("points", [[0, 0]])[0]) == 3 else "N/m"
+    force_unit = "N" if options.get("tank", {}).get("shape") in THREE_D_SHAPES else "N/m"
     for panel in options.get("panel", []):
         units.update({panel.get("name"): "Pa", f"{panel.get('name')}_force": force_unit})
     info = options.get("case", {})
